@@ -20,7 +20,7 @@ from tqdm import tqdm
 from bikes._io import atomic_write_text
 
 
-# The paper's published numbers (Tomiati, Colombo, Magnani 2018; shared/reference/tomiati2018_targets.json).
+# The paper's published numbers (Tomiati, Colombo, Magnani 2018; analysis/data/tomiati2018_targets.json).
 PAPER = {
     "H_wobble_m_s": 13.23, "H_weave_m_s": 14.21, "NS_wobble_m_s": 14.23, "NS_weave_m_s": 14.11,
     "LPC_weave_m_s": 13.13, "weave_hz_13_5": 0.91, "wobble_hz_14_1": 7.75, "weave_hz_14_1": 0.93,

@@ -6,9 +6,9 @@ Magnani 2018, section 2; their parameters come from Klinger et al. 2014, which w
 BUILD-TIME ONLY: this script needs ``bicycleparameters`` (1.5.2) and ``yeadon`` (2.0.1), which are
 NOT runtime dependencies of shimmy. shimmy only reads the TOML this script writes (checked in).
 
-    /work/venv/bin/python tools/build_racing_bike.py            # write the TOML, print a summary
-    /work/venv/bin/python tools/build_racing_bike.py --stdout   # print the TOML instead of writing it
-    /work/venv/bin/python tools/build_racing_bike.py --doc      # also print the markdown tables used
+    python tools/build_racing_bike.py            # write the TOML, print a summary
+    python tools/build_racing_bike.py --stdout   # print the TOML instead of writing it
+    python tools/build_racing_bike.py --doc      # also print the markdown tables used
                                                                 # in docs/racing-hands-on.md
 
 Where each number comes from (details and reasons in docs/racing-hands-on.md):

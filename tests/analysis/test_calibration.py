@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from analysis.calibration import PLAUSIBLE_BOUNDS, achieved_values, calibrate
+from analysis.paper import paper_targets
 from bikes import load_bike
 
-TARGETS = json.loads((Path(__file__).resolve().parents[3] / "shared" / "reference" / "tomiati2018_targets.json").read_text())
+TARGETS = paper_targets()
 ONE = TARGETS["one_parameter_k_beta_4784_2"]
 
 

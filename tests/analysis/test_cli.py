@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-REF = json.loads((Path(__file__).resolve().parents[3] / "shared" / "reference" / "meijaard2007_benchmark.json").read_text())
+REF = json.loads((Path(__file__).resolve().parents[1] / "data" / "meijaard2007_benchmark.json").read_text())
 
 
 def shimmy(*args):

@@ -1,15 +1,14 @@
 """The `racing-hands-on` parameter set is a physically plausible racing bicycle with a rider leaning
 forward, hands on the handlebar (docs/racing-hands-on.md). Not a calibration: plausibility bounds only,
 plus the numbers that must be exactly the paper's (k_beta, tyre Tables 1-2)."""
-import json
 import math
 from pathlib import Path
 
 import pytest
 
+from analysis.paper import paper_targets
 from bikes import load_bike
 
-TARGETS_PATH = Path(__file__).resolve().parents[3] / "shared" / "reference" / "tomiati2018_targets.json"
 
 # Bianchi Pista measured by Moore (2012), bicycleparameters app-data PistaBenchmark.txt (bicycle without
 # rider). Copied here so that the test does not need bicycleparameters; test_pista_constants_match_file
@@ -105,9 +104,7 @@ def test_every_number_has_a_source(bike):
 
 @pytest.fixture(scope="module")
 def targets():
-    if not TARGETS_PATH.exists():
-        pytest.skip(f"{TARGETS_PATH} not available")
-    return json.loads(TARGETS_PATH.read_text())
+    return paper_targets()
 
 
 def test_k_beta_is_the_papers(bike, targets):

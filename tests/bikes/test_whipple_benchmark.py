@@ -11,7 +11,7 @@ from bikes.linear import LinearMechanics, whipple_reduction
 from bikes.reduced import ReducedBicycle
 from tyres import LinearTyre
 
-REF_PATH = Path(__file__).resolve().parents[3] / "shared" / "reference" / "meijaard2007_benchmark.json"
+REF_PATH = Path(__file__).resolve().parents[1] / "data" / "meijaard2007_benchmark.json"
 REF = json.loads(REF_PATH.read_text())
 
 

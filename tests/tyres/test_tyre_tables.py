@@ -1,18 +1,16 @@
 """The paper's Tables 1 and 2 as stored in tyres.registry, checked against the paper."""
 
-import json
 import math
-from pathlib import Path
 
 import pytest
 
+from analysis.paper import paper_targets
 from tyres import PAPER_TABLE1, PAPER_TABLE2, PaperTyre
 
 # Transcribed by hand from the paper (Tables 1 and 2), independent of tyres/.
 TABLE1 = {"C_fgamma_1_rad": 0.8594, "C_falpha_1_rad": 13.7510, "C_mgamma_m_rad": 0.0344, "C_malpha_m_rad": -0.3438}
 TABLE2 = {"A1": 0.7000, "A2": 0.6200, "A3_m": 0.0400, "A4_m": -0.0090, "A5": 3.2300, "A6": 11.8258}
 
-TARGETS = Path("/work/shared/reference/tomiati2018_targets.json")
 
 
 def test_tables_are_the_paper_values():
@@ -20,9 +18,8 @@ def test_tables_are_the_paper_values():
     assert PAPER_TABLE2 == TABLE2
 
 
-@pytest.mark.skipif(not TARGETS.exists(), reason="shared reference file not available")
-def test_tables_match_shared_reference_file():
-    ref = json.loads(TARGETS.read_text())
+def test_tables_match_the_packaged_paper_file():
+    ref = paper_targets()
     t1, t2 = ref["tyre_linear_table1"], ref["tyre_nonlinear_table2"]
     assert PAPER_TABLE1["C_falpha_1_rad"] == t1["C_falpha"]
     assert PAPER_TABLE1["C_fgamma_1_rad"] == t1["C_fgamma"]

@@ -17,19 +17,13 @@ from bikes.multibody.kinematics import Geometry, solve_pitch  # noqa: E402
 from bikes.result import COMPLETED, FAILED, FELL, OUTPUT_DOC  # noqa: E402
 from bikes.speed import LinearRamp  # noqa: E402
 
-REFERENCE = Path("/work/shared/reference/meijaard2007_benchmark.json")
+REFERENCE = Path(__file__).resolve().parents[2] / "data" / "meijaard2007_benchmark.json"
 K_BETA = 4784.2  # N m/rad, a compliant frame for the tyre runs
 
 
 @pytest.fixture(scope="module")
 def reference():
-    if REFERENCE.exists():
-        return json.loads(REFERENCE.read_text())
-    # the numbers of Meijaard et al. (2007), Table 2 and eq. 5.4, if the shared file is absent
-    return {"critical_speeds": {"weave": 4.29238253634111, "capsize": 6.02426201538837},
-            "eigenvalues": {"5": {"real": [-0.32286642900409, -14.07838969279820],
-                                  "pairs": [[-0.77534188219585, 4.46486771378823]]}},
-            "matrices": None}
+    return json.loads(REFERENCE.read_text())
 
 
 @pytest.fixture(scope="module")
@@ -51,8 +45,6 @@ def benchmark_state_matrix(v, ref):
 
 # ---- ideal contact = the Whipple benchmark -------------------------------------------------------
 def test_small_perturbation_follows_linear_benchmark(whipple, reference):
-    if reference["matrices"] is None:
-        pytest.skip("benchmark matrices not available")
     from scipy.linalg import expm
 
     res = whipple.simulate(5.0, 2.0, initial={"roll_rate_rad_s": 1e-3, "steer_rad": 5e-4}, output_step_s=0.01)
