@@ -38,9 +38,7 @@ runs are the static-load multibody and a 4x smaller kick. docs/cross-check.md ha
 """
 from __future__ import annotations
 
-import json
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -786,62 +784,7 @@ def _say(progress, text):
         progress(text)
 
 
-# ---- command line ------------------------------------------------------------------------------------
-def add_cli(subparsers) -> None:
-    from analysis.cli import NORMAL_LOAD_HELP, _add_bike_options
-    from bikes.multibody.model import NORMAL_LOADS
-
-    p = subparsers.add_parser("compare", help="cross-check the multibody model against the reduced model")
-    _add_bike_options(p)
-    p.add_argument("--speeds", default="13.5,14.1,15", help="a,b,c or START:STOP:STEP in m/s")
-    p.add_argument("--duration", type=float, default=None,
-                   help="each constant-speed run, s (>= 10); default per speed, long enough to settle "
-                        f"({', '.join(f'{v:g} m/s: {d:g} s' for v, d in CYCLE_DURATIONS_S.items())}, "
-                        f"else {DEFAULT_CYCLE_DURATION_S:g} s)")
-    p.add_argument("--parts", default="linear,cycles,onset", help="comma-separated: linear, cycles, onset")
-    p.add_argument("--normal-load", choices=NORMAL_LOADS, default=DEFAULT_NORMAL_LOAD, help=NORMAL_LOAD_HELP)
-    p.add_argument("--ramp", default="13:16:0.1", metavar="START:END:RATE",
-                   help="wobble-onset ramp, m/s, m/s, m/s^2")
-    p.add_argument("--no-isolate", action="store_true", help="leave out the isolation runs")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=_cmd_compare)
-
-
-def _cmd_compare(args) -> int:
-    from analysis.cli import UsageError, load_bike_from_args, parse_range
-
-    speeds = parse_range(args.speeds, "speeds")
-    if speeds.min() <= 0:
-        raise UsageError("--speeds must be > 0 m/s")
-    if args.duration is not None and not (math.isfinite(args.duration) and args.duration >= 10.0):
-        raise UsageError(f"--duration must be a number of seconds >= 10, got {args.duration!r}")
-    parts = tuple(s.strip() for s in args.parts.split(",") if s.strip())
-    bad = set(parts) - {"linear", "cycles", "onset"}
-    if not parts or bad:
-        raise UsageError(f"--parts: unknown {sorted(bad) or parts}; choose from linear, cycles, onset")
-    try:
-        a, b, rate = (float(x) for x in args.ramp.split(":"))
-        ramp = LinearRamp(a, b, rate)
-    except ValueError:
-        raise UsageError(f"--ramp expects START:END:RATE (m/s, m/s, m/s^2 > 0), got {args.ramp!r}") from None
-    bike = load_bike_from_args(args)
-
-    def progress(text):
-        print(f"shimmy compare: {text}", file=sys.stderr, flush=True)
-
-    cmp = compare_models(bike, speeds=tuple(speeds), duration_s=args.duration, normal_load=args.normal_load,
-                         ramp=ramp, parts=parts, isolate=not args.no_isolate, progress=progress)
-    if args.json:
-        print(json.dumps(cmp.to_dict()))
-        return 0
-    v = cmp.verdicts
-    print(f"bike {bike.name!r}: reduced-order ODE vs Exudyn multibody (tyre contact, {args.normal_load} loads); "
-          f"{v[HOLDS]} hold, {v[DIFFERS]} differ, {v[NA]} n/a; {cmp.run_time_s:.0f} s")
-    print(cmp.table())
-    return 0
-
-
 __all__ = ["AMPLITUDES", "Comparison", "DEFAULT_RAMP", "LINEAR_KICK", "PERTURBATION", "Row", "TOLERANCES",
-           "VARIANTS", "add_cli", "common_initial", "compare_cycles", "compare_linear", "compare_models",
+           "VARIANTS", "common_initial", "compare_cycles", "compare_linear", "compare_models",
            "compare_onset", "decay_time_s", "reduced_with_loads", "identify_weave_wobble", "reduced_modes", "run_record", "saturation_scaled",
            "weave_envelope_growth", "wobble_onset"]

@@ -525,16 +525,16 @@ SECTIONS = (("bicycle", section_bicycle, ALL), ("tyres", section_tyres, ALL), ("
             ("whipple", section_whipple, ALL))
 
 
-def build_report(bike_name: str, out_dir: str, quick: bool = False, full: bool = False,
-                 overrides_args=None) -> Path:
-    from analysis.cli import load_bike_from_args
-    from bikes import load_bike
+def build_report(bike, out_dir, quick: bool = False, full: bool = False) -> Path:
+    """Write the report of `bike` (a `bikes.Bike`, or a shipped name / TOML path) into `out_dir`;
+    returns the path of its index.html."""
+    from bikes import Bike, load_bike
     from bikes.reduced import ReducedBicycle
 
     started = time.time()
     out = Path(out_dir)
+    bike = bike if isinstance(bike, Bike) else load_bike(bike)
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    bike = load_bike_from_args(overrides_args) if overrides_args is not None else load_bike(bike_name)
     ctx = Context(bike=bike, model=ReducedBicycle(bike), out=out, quick=quick, full=full,
                   results={"version": _version(), "bike": bike.to_dict(), "paper": _jsonable(PAPER),
                            "mode": "quick" if quick else "full" if full else "default", "section_times_s": {}})

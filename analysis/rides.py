@@ -43,7 +43,6 @@ disappearance and width come from `power_law_limit`.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -1101,45 +1100,8 @@ def plot_hysteresis(result: HysteresisResult, path, title: str = "") -> Path:
 
 
 # ======================================================================================
-# Command line
+# The shipped sweep of a bike
 # ======================================================================================
-
-def _parse_accelerations(text: str) -> list[float]:
-    try:
-        values = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        values = []
-    if not values or not all(math.isfinite(a) and 0 < a <= 10 for a in values):
-        raise ValueError(f"--accelerations must be a comma-separated list of accelerations in (0, 10] m/s^2, got {text!r}")
-    return values
-
-
-def _parse_speeds(text: str) -> tuple[float, float]:
-    try:
-        values = [float(x) for x in text.split(",")]
-    except ValueError:
-        values = []
-    if len(values) != 2 or not all(math.isfinite(v) and 0 < v <= 40 for v in values) or values[0] == values[1]:
-        raise ValueError(f"--speeds must be START,TURN: two different speeds in (0, 40] m/s, got {text!r}")
-    return values[0], values[1]
-
-
-def _cmd_ride(args) -> int:
-    if args.model not in ("reduced", "multibody"):
-        raise ValueError(f"--model must be 'reduced' or 'multibody', got {args.model!r}")
-    if args.threshold is not None and not (math.isfinite(args.threshold) and 0 < args.threshold <= 100):
-        raise ValueError(f"--threshold must lie in (0, 100] g, got {args.threshold!r}")
-    ride = run_scenario(args.scenario, model_kind=args.model, threshold_g=args.threshold)
-    if args.plot:
-        plot_ride(ride, args.plot)
-    if args.json:
-        print(json.dumps(ride.to_dict()))
-        return 0
-    print(ride.summary())
-    if args.plot:
-        print(f"  plot written to {args.plot}")
-    return 0
-
 
 DEFAULT_SWEEP_BIKE = "racing-hands-on"
 
@@ -1158,92 +1120,3 @@ def default_sweep_scenario(bike: str | None) -> str | None:
             if sc.bike == bike and sc.sweep_accelerations_m_s2:
                 return name
     return None
-
-
-def _finite(obj):
-    """JSON-safe copy: non-finite floats become None."""
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
-
-
-def _cmd_hysteresis(args) -> int:
-    accs = None if args.accelerations is None else _parse_accelerations(args.accelerations)
-    speeds = (None, None) if args.speeds is None else _parse_speeds(args.speeds)
-    if args.hold is not None and not (math.isfinite(args.hold) and 0 <= args.hold <= 600):
-        raise ValueError(f"--hold must lie in [0, 600] s, got {args.hold!r}")
-    if args.threshold is not None and not (math.isfinite(args.threshold) and 0 < args.threshold <= 100):
-        raise ValueError(f"--threshold must lie in (0, 100] g, got {args.threshold!r}")
-    if args.onset_fraction is not None and not (math.isfinite(args.onset_fraction) and 0 < args.onset_fraction <= 1):
-        raise ValueError(f"--onset-fraction must lie in (0, 1], got {args.onset_fraction!r}")
-    if args.threshold is not None and args.onset_fraction is not None:
-        raise ValueError("--threshold and --onset-fraction exclude each other (absolute or relative criterion)")
-    if args.quasi_static is not None and not (math.isfinite(args.quasi_static) and 0 <= args.quasi_static <= 1e4):
-        raise ValueError(f"--quasi-static must lie in [0, 1e4] s, got {args.quasi_static!r}")
-    from analysis.cli import parse_overrides
-
-    overrides = parse_overrides(args.set, k_beta=args.k_beta)
-    scenario = args.scenario
-    if scenario is None:
-        # the bike's shipped sweep (its ramp speeds and settling suit its attractors), if there is one
-        scenario = default_sweep_scenario(args.bike or DEFAULT_SWEEP_BIKE)
-    kwargs = dict(accelerations_m_s2=accs, start_m_s=speeds[0], turn_m_s=speeds[1], hold_s=args.hold,
-                  threshold_g=args.threshold, onset_fraction=args.onset_fraction,
-                  quasi_static_duration_s=args.quasi_static, progress=not args.json and not args.no_progress)
-    if scenario is not None and args.bike is None:
-        result = hysteresis_study(scenario, overrides=overrides or None, **kwargs)
-    else:
-        result = hysteresis_study(scenario, bike=args.bike, overrides=overrides, **kwargs)
-    if args.plot:
-        plot_hysteresis(result, args.plot)
-    if args.json:
-        print(json.dumps(_finite(result.to_dict())))
-        return 0
-    vh = "" if result.hopf_speed_m_s is None else f", wobble Hopf at {result.hopf_speed_m_s:.3f} m/s"
-    ns = ("" if result.reference is None or result.reference.ns_speed_m_s is None
-          else f", v_NSwo (continuation) {result.reference.ns_speed_m_s:.3f} m/s")
-    print(f"hysteresis of {result.bike} ({result.direction}-sweep {result.start_m_s:g} -> {result.turn_m_s:g} m/s; "
-          f"criterion: {result.criterion}{vh}{ns})")
-    print(result.table())
-    if result.quasi_static:
-        print(result.quasi_static_table())
-    print(result.conclusion)
-    if args.plot:
-        print(f"plot written to {args.plot}")
-    return 0
-
-
-def add_cli(subparsers) -> None:
-    """Add `ride` and `hysteresis` to an argparse subparsers object (commands set `func`)."""
-    p = subparsers.add_parser("ride", help="simulate a named scenario and find the wobble onset (Figure 9 analogue)")
-    p.add_argument("scenario", metavar="SCENARIO", help="shipped scenario name or path of a TOML file")
-    p.add_argument("--model", default="reduced", help="reduced (default) or multibody")
-    p.add_argument("--threshold", type=float, help="envelope threshold in g (default: the scenario's)")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--plot", metavar="FILE.png", help="lateral acceleration, spectrogram, speed with v_NS")
-    p.set_defaults(func=_cmd_ride)
-
-    p = subparsers.add_parser("hysteresis", help="wobble onset / disappearance speed against the ramp acceleration")
-    p.add_argument("--bike", help="bike name or TOML path (default: the sweep-racing-hands-on scenario; a bike "
-                                  "with a shipped sweep scenario uses it)")
-    p.add_argument("--k-beta", type=float, help="frame twist stiffness k_beta, N m/rad")
-    p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a bike parameter")
-    p.add_argument("--scenario", help="a sweep scenario (there_and_back speed) to take the setup from")
-    p.add_argument("--accelerations", metavar="A1,A2,...", help="ramp accelerations in m/s^2 (default 0.05,0.1,0.2,0.5,1)")
-    p.add_argument("--speeds", metavar="START,TURN", help="ramp from START to TURN and back (default: around the wobble Hopf)")
-    p.add_argument("--hold", type=float, help="hold at the turn speed, s (default 5)")
-    p.add_argument("--threshold", type=float, help=f"envelope threshold in g (default: the scenario's, or {STUDY_THRESHOLD_G:g})")
-    p.add_argument("--onset-fraction", type=float, metavar="F",
-                   help="relative criterion: wobble while the envelope >= F x the wobble cycle's amplitude (continuation)")
-    p.add_argument("--quasi-static", type=float, metavar="SECONDS",
-                   help="constant-speed check across the slowest loop from both sides, SECONDS per run (0: off)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--plot", metavar="FILE.png")
-    p.set_defaults(func=_cmd_hysteresis)

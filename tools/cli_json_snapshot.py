@@ -44,7 +44,8 @@ VOLATILE_KEYS = {"seconds", "wall_time_s", "run_time_s", "section_times_s", "ver
 
 def _scrub(obj):
     if isinstance(obj, dict):
-        return {k: _scrub(v) for k, v in obj.items() if k not in VOLATILE_KEYS}
+        return {k: _scrub(v) for k, v in obj.items()
+                if k not in VOLATILE_KEYS and not k.endswith(("wall_time_s", "worker_time_s"))}
     if isinstance(obj, list):
         return [_scrub(v) for v in obj]
     return obj
@@ -62,6 +63,17 @@ def _files_of(folder: Path) -> dict:
             except ValueError:
                 out[str(p.relative_to(folder))] = text
     return out
+
+
+ROOT = str(Path(__file__).resolve().parents[1])  # the checkout whose code runs: its paths become {root}
+
+
+def _rooted(obj):
+    if isinstance(obj, dict):
+        return {k: _rooted(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_rooted(v) for v in obj]
+    return obj.replace(ROOT, "{root}") if isinstance(obj, str) else obj
 
 
 def run(out_dir: Path, only: list[str] | None = None) -> int:
@@ -87,7 +99,7 @@ def run(out_dir: Path, only: list[str] | None = None) -> int:
             folder = next((Path(a) for a in args if a.startswith(tmp)), None)
             if folder is not None and folder.exists():
                 record["files"] = _files_of(folder)
-            (out_dir / f"{name}.json").write_text(json.dumps(record, indent=1, sort_keys=True))
+            (out_dir / f"{name}.json").write_text(json.dumps(_rooted(record), indent=1, sort_keys=True))
             print(f"{name:22s} exit {r.returncode}  {took:7.1f} s", flush=True)
     return 1 if failures else 0
 

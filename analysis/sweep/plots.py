@@ -1,9 +1,9 @@
-"""PNG plots of the sweep studies (matplotlib, Agg backend)."""
+"""PNG plots of the sweep studies (headless matplotlib figures, written atomically)."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
+
+from analysis.plots import new_figure, save_png
 
 REGIME_MARKERS = {  # regime -> (marker, colour, label)
     "weave": ("^", "k", "weave"),
@@ -14,22 +14,8 @@ REGIME_MARKERS = {  # regime -> (marker, colour, label)
 }
 
 
-def _figure(nrows, ncols, size):
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(nrows, ncols, figsize=size, squeeze=False, constrained_layout=True)
-    return plt, fig, axes
-
-
-def _save(plt, fig, path) -> str:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
+def _save(fig, path) -> str:
+    return str(save_png(fig, path, dpi=110))
 
 
 def interpolate_map(x, y, values, nx: int = 120, ny: int = 120):
@@ -55,11 +41,9 @@ def plot_frequency_map(res, path) -> str:
     marked by regime; on the eigenvalue panels the Re = 0 contour of that mode (its Hopf curve)."""
     fields = [f for f in ("fft_weave_hz", "fft_wobble_hz", "linear_weave_hz", "linear_wobble_hz")
               if f in res.arrays]
-    from analysis.sweep.studies import FREQ_FIELDS
-
     ncols = 2
     nrows = len(fields) // 2
-    plt, fig, axes = _figure(nrows, ncols, (11, 4.9 * nrows))
+    fig, axes = new_figure(nrows, ncols, (11, 4.9 * nrows))
     v, k = res.speeds_m_s, res.k_betas_Nm_rad
     V, K = np.meshgrid(v, k, indexing="ij")
     regime = res.arrays.get("regime")
@@ -104,13 +88,13 @@ def plot_frequency_map(res, path) -> str:
         ax.set_ylim(k.min() - pad_k, k.max() + pad_k)
         ax.set_xlabel("forward speed v (m/s)")
         ax.set_ylabel(r"torsional stiffness $k_\beta$ (N m/rad)")
-        title = FREQ_FIELDS[name][1]
+        title = res.labels[name]
         if name.startswith("fft"):
             title += f", {res.duration_s:g} s"
         ax.set_title(title, fontsize=9)
     fig.suptitle(f"{res.bike}: weave and wobble frequencies over (v, k_beta) (cf. Tomiati 2018, Figs 11-12)",
                  fontsize=10)
-    return _save(plt, fig, path)
+    return _save(fig, path)
 
 
 def _hopf_signature(res, name) -> tuple:
@@ -124,9 +108,11 @@ def plot_tyre_sensitivity(res, path) -> str:
     from matplotlib.lines import Line2D
 
     has_amp = bool(res.amplitude_speeds)
-    plt, fig, axes = _figure(1, 2 if has_amp else 1, (13 if has_amp else 7.5, 5.6))
+    fig, axes = new_figure(1, 2 if has_amp else 1, (13 if has_amp else 7.5, 5.6))
     ax = axes[0, 0]
-    cmap = plt.get_cmap("tab20" if len(res.variations) > 10 else "tab10")
+    import matplotlib
+
+    cmap = matplotlib.colormaps["tab20" if len(res.variations) > 10 else "tab10"]
     colours = {name: cmap(i % cmap.N) for i, name in enumerate(res.variations)}
     k = res.k_betas_Nm_rad
     groups: dict[tuple, list[str]] = {}
@@ -186,12 +172,12 @@ def plot_tyre_sensitivity(res, path) -> str:
         ax2.grid(alpha=0.3)
     ax.grid(alpha=0.3)
     fig.suptitle(f"{res.bike}: tyre sensitivity (Tomiati 2018, section 3.3)", fontsize=10)
-    return _save(plt, fig, path)
+    return _save(fig, path)
 
 
 def plot_monte_carlo(res, path) -> str:
     """P(wobble) against speed with its confidence interval, and P(fall)."""
-    plt, fig, axes = _figure(1, 1, (7.5, 4.6))
+    fig, axes = new_figure(1, 1, (7.5, 4.6))
     ax = axes[0, 0]
     v = res.speeds_m_s
     p = res.p_wobble
@@ -210,4 +196,4 @@ def plot_monte_carlo(res, path) -> str:
                            for u in res.uncertainties), fontsize=8)
     ax.legend(fontsize=7, loc="best")
     ax.grid(alpha=0.3)
-    return _save(plt, fig, path)
+    return _save(fig, path)

@@ -82,12 +82,17 @@ class FrequencyMapResult:
             return arrays[name]
         raise AttributeError(name)
 
+    @property
+    def labels(self) -> dict[str, str]:
+        """What each array holds (field -> description)."""
+        return {**{k: v[1] for k, v in FREQ_FIELDS.items()}, **EXTRA_LABELS}
+
     def to_dict(self) -> dict:
         return jsonable({
             "study": "frequency_map", "bike": self.bike, "source": self.source, "duration_s": self.duration_s,
             "speeds_m_s": self.speeds_m_s, "k_betas_Nm_rad": self.k_betas_Nm_rad,
             "axes": ["speed_m_s", "k_beta_Nm_rad"],
-            "labels": {**{k: v[1] for k, v in FREQ_FIELDS.items()}, **EXTRA_LABELS},
+            "labels": self.labels,
             **{k: (v.tolist() if v.dtype != object else [list(r) for r in v]) for k, v in self.arrays.items()},
             "summary": self.sweep.summary(), "failures": self.sweep.errors()})
 

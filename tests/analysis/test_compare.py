@@ -18,8 +18,9 @@ import pytest
 pytest.importorskip("exudyn")
 
 from analysis.compare import (AMPLITUDES, HOLDS, NA, ONSET_THRESHOLD_DEG, PERTURBATION, TOLERANCES,  # noqa: E402
-                              Comparison, Row, add_cli, common_initial, compare_models, run_record,
+                              Comparison, Row, common_initial, compare_models, run_record,
                               saturation_scaled, wobble_onset)
+from analysis.cli.compare import add_cli  # noqa: E402
 from bikes import load_bike  # noqa: E402
 
 BIKE = "racing-hands-on"
@@ -341,7 +342,7 @@ def test_cli_usage_errors():
     assert "--duration" in _cli("--duration", "5")
     assert "--parts" in _cli("--parts", "linear,bogus")
     assert "--ramp" in _cli("--ramp", "13:15")
-    assert "--speeds must be > 0" in _cli("--speeds", "0,15")
+    assert "--speeds: got 0; every value must be > 0" in _cli("--speeds", "0,15")
 
 
 def test_row_verdicts():

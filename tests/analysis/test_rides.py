@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis.rides import (add_cli, detect_wobble, hysteresis_study, plot_hysteresis, plot_ride, run_scenario,
+from analysis.cli.rides import add_cli
+from analysis.rides import (detect_wobble, hysteresis_study, plot_hysteresis, plot_ride, run_scenario,
                             spectrogram)
 
 FS = 500.0

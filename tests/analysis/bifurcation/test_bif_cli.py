@@ -1,10 +1,10 @@
-"""The bifurcation / damping / export subcommands (parser built here, as analysis.cli will)."""
+"""The bifurcation / damping / export subcommands (parser built here, as analysis.cli does)."""
 import argparse
 import json
 
 import pytest
 
-from analysis.bifurcation.cli import add_cli
+from analysis.cli.bifurcation import add_cli
 from analysis.cli import UsageError
 
 from pathlib import Path

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from analysis.sweep import studies
-from analysis.sweep.cli import add_cli, parse_values
+from analysis.cli.ranges import parse_range as parse_values
+from analysis.cli.sweep import add_cli
 from analysis.sweep.tasks import resolve_bike
 
 pytestmark = pytest.mark.timeout(120)
@@ -108,18 +109,18 @@ def run_cli(argv, capsys):
 
 
 @pytest.mark.parametrize("argv, match", [
-    (["sweep", "frequency-map", "--speeds", "0,10"], r"--speeds: every value must be > 0 m/s"),
+    (["sweep", "frequency-map", "--speeds", "0,10"], r"--speeds: got 0; every value must be > 0 m/s"),
     (["sweep", "frequency-map", "--k-betas", "6000:3500:100"], r"--k-betas: malformed"),
-    (["sweep", "frequency-map", "--workers", "0"], r"--workers must be an integer >= 1"),
-    (["sweep", "frequency-map", "--duration", "-1"], r"--duration must be a finite number > 0"),
-    (["sweep", "frequency-map", "--workers", "2", "--dask", "tcp://h:1"], r"--workers and --dask"),
-    (["sweep", "frequency-map", "--dask", "nowhere"], r"--dask: expected a scheduler address"),
-    (["sweep", "frequency-map", "--resume"], r"--resume needs --store"),
-    (["sweep", "monte-carlo", "--samples", "0"], r"--samples must be an integer in \[1, "),
-    (["sweep", "monte-carlo", "--confidence", "1.5"], r"--confidence must lie in \(0, 1\)"),
+    (["sweep", "frequency-map", "--workers", "0"], r"--workers: got 0; must be an integer >= 1"),
+    (["sweep", "frequency-map", "--duration", "-1"], r"--duration: got -1.0; must be a finite number > 0"),
+    (["sweep", "frequency-map", "--workers", "2", "--dask", "tcp://h:1"], r"--workers: given with --dask"),
+    (["sweep", "frequency-map", "--dask", "nowhere"], r"--dask: got 'nowhere'; expected a scheduler address"),
+    (["sweep", "frequency-map", "--resume"], r"--resume: given without --store"),
+    (["sweep", "monte-carlo", "--samples", "0"], r"--samples: got 0; must be an integer in \[1, "),
+    (["sweep", "monte-carlo", "--confidence", "1.5"], r"--confidence: got 1.5; must lie in \(0, 1\)"),
     (["sweep", "monte-carlo", "--uncertainty", "k_beta=gauss:0.1"], r"--uncertainty: .*'normal' or 'uniform'"),
-    (["sweep", "tyre-sensitivity", "--peak-factor", "1.2"], r"--peak-factor must lie in \(0, 1\)"),
-    (["sweep", "tyre-sensitivity", "--hopf-speeds", "5:1:0.1"], r"--hopf-speeds: need 0 < START < STOP"),
+    (["sweep", "tyre-sensitivity", "--peak-factor", "1.2"], r"--peak-factor: got 1.2; must lie in \(0, 1\)"),
+    (["sweep", "tyre-sensitivity", "--hopf-speeds", "5:1:0.1"], r"--hopf-speeds: malformed range '5:1:0.1'; expected START:STOP:STEP with STOP >= START"),
 ])
 def test_sweep_cli_bad_input_is_one_line_value_error(argv, match, capsys):
     with pytest.raises(ValueError, match=match) as info:
@@ -134,7 +135,7 @@ def test_sweep_cli_runs_resumes_and_refuses_an_existing_store(tmp_path, capsys):
     code, out = run_cli(argv + ["--json"], capsys)
     d = json.loads(out.out)
     assert code == 0 and d["summary"]["computed"] == 2 and len(d["linear_wobble_hz"]) == 2
-    with pytest.raises(ValueError, match="--store .* exists; pass --resume"):
+    with pytest.raises(ValueError, match="--store: .* exists; pass --resume"):
         run_cli(argv, capsys)
     code, out = run_cli(argv + ["--resume", "--plot", str(tmp_path / "m.png")], capsys)
     assert code == 0 and "2 from the store, 0 computed" in out.out and (tmp_path / "m.png").exists()

@@ -6,7 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.cli.errors import UsageError
+from analysis.cli.options import add_command
 from bikes._io import atomic_write_bytes, atomic_write_text
+
+MODELS = ("reduced", "multibody")
 
 
 def _summary(ride) -> dict:
@@ -51,8 +55,8 @@ def _cmd_list(args) -> int:
 def _cmd_run(args) -> int:
     from analysis.rides import run_scenario
 
-    if args.model not in ("reduced", "multibody"):
-        raise ValueError(f"--model must be 'reduced' or 'multibody', got {args.model!r}")
+    if args.model not in MODELS:
+        raise UsageError("--model", f"got {args.model!r}", "one of reduced, multibody")
     ride = run_scenario(args.name, model_kind=args.model)
     files = _write_outputs(ride, Path(args.out)) if args.out else []
     if args.json:
@@ -65,11 +69,11 @@ def _cmd_run(args) -> int:
 
 
 def add_cli(subparsers) -> None:
-    p = subparsers.add_parser("scenario", help="named rides: list them, or run one (Figure 9 analogue)")
+    p = add_command(subparsers, "scenario", "named rides: list them, or run one (Figure 9 analogue)")
     sub = p.add_subparsers(dest="scenario_command", required=True)
-    q = sub.add_parser("list", help="the shipped scenarios (and those on SHIMMY_SCENARIO_PATH)")
+    q = add_command(sub, "list", "the shipped scenarios (and those on SHIMMY_SCENARIO_PATH)")
     q.set_defaults(func=_cmd_list)
-    q = sub.add_parser("run", help="simulate a scenario and find the wobble onset")
+    q = add_command(sub, "run", "simulate a scenario and find the wobble onset")
     q.add_argument("name", help="scenario name (see `shimmy scenario list`) or path of a TOML file")
     q.add_argument("--model", default="reduced", help="reduced (default) or multibody")
     q.add_argument("--out", help="folder for the time series (NPZ), the figures and summary.json")

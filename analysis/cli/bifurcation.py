@@ -1,9 +1,5 @@
-"""`shimmy bifurcation`, `bifurcation2`, `damping` and `export` subcommands.
-
-``add_cli(subparsers)`` adds them to the `shimmy` parser (`analysis.cli.build_parser`); each
-sets ``func`` to a handler returning the exit code.  Bad input raises `analysis.cli.UsageError`
-(one line naming the option and the accepted range).
-"""
+"""`shimmy bifurcation`, `bifurcation2`, `damping` and `export`: the diagrams of
+`analysis.bifurcation` and the model export of `analysis.export`."""
 from __future__ import annotations
 
 import json
@@ -11,28 +7,15 @@ import math
 
 import numpy as np
 
+from analysis.cli.errors import UsageError
+from analysis.cli.options import add_command, bike_from_args, bike_parent
+from analysis.cli.ranges import parse_interval
+
 __all__ = ["add_cli", "cmd_bifurcation", "cmd_bifurcation2", "cmd_damping", "cmd_export"]
 
 
-def _usage(msg):
-    from analysis.cli import UsageError
-
-    return UsageError(msg)
-
-
-def _pair(text: str, name: str, lo: float, hi: float = math.inf, unit: str = "") -> tuple:
-    """'START:STOP' (or 'START,STOP') -> (START, STOP) with lo < START < STOP <= hi."""
-    parts = str(text).split(":") if ":" in str(text) else str(text).split(",")
-    try:
-        if len(parts) not in (2, 3):
-            raise ValueError
-        a, b = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise _usage(f"--{name}: malformed range {text!r}; expected START:STOP in {unit}") from None
-    if not (math.isfinite(a) and math.isfinite(b) and lo < a < b <= hi):
-        upper = f" <= {hi:g}" if math.isfinite(hi) else ""
-        raise _usage(f"--{name}: need {lo:g} < START < STOP{upper} ({unit}), got {text!r}")
-    return a, b
+def _speeds(text: str) -> tuple[float, float]:
+    return parse_interval(text, "--speeds", low=0.0, low_open=True, unit="m/s")
 
 
 def _clean(obj):
@@ -53,10 +36,9 @@ def _clean(obj):
 
 
 def _model(args):
-    from analysis.cli import load_bike_from_args
     from bikes.reduced import ReducedBicycle
 
-    return ReducedBicycle(load_bike_from_args(args))
+    return ReducedBicycle(bike_from_args(args))
 
 
 def _points_json(diagram) -> dict:
@@ -94,7 +76,7 @@ def _stable_ranges(cb) -> list:
 def cmd_bifurcation(args) -> int:
     from analysis.bifurcation import one_parameter_diagram
 
-    speeds = _pair(args.speeds, "speeds", 0.0, unit="m/s")
+    speeds = _speeds(args.speeds)
     model = _model(args)
     d = one_parameter_diagram(model, speeds, progress=not args.json and not args.quiet,
                               ntst=args.ntst)
@@ -118,10 +100,10 @@ def cmd_bifurcation(args) -> int:
 
 def _speed_and_k_beta_ranges(args):
     """(speeds, k_betas) as (START, STOP) pairs from --speeds and the required --k-beta range."""
-    speeds = _pair(args.speeds, "speeds", 0.0, unit="m/s")
+    speeds = _speeds(args.speeds)
     if args.k_beta_range is None:
-        raise _usage("--k-beta: give the range START:STOP in N m/rad, e.g. --k-beta 3500:6000")
-    return speeds, _pair(args.k_beta_range, "k-beta", 0.0, unit="N m/rad")
+        raise UsageError("--k-beta", "missing", "give the range START:STOP in N m/rad, e.g. --k-beta 3500:6000")
+    return speeds, parse_interval(args.k_beta_range, "--k-beta", low=0.0, low_open=True, unit="N m/rad")
 
 
 def cmd_bifurcation2(args) -> int:
@@ -129,7 +111,7 @@ def cmd_bifurcation2(args) -> int:
 
     speeds, ks = _speed_and_k_beta_ranges(args)
     if args.slices < 2:
-        raise _usage(f"--slices must be >= 2, got {args.slices}")
+        raise UsageError("--slices", f"got {args.slices}", "must be an integer >= 2")
     model = _model(args)
     d = two_parameter_diagram(model, speeds, ks, n_slices=args.slices, classify=not args.no_regions,
                               progress_bar=not args.json and not args.quiet)
@@ -165,7 +147,7 @@ def cmd_damping(args) -> int:
 
     speeds, ks = _speed_and_k_beta_ranges(args)
     if args.n < 1:
-        raise _usage(f"--n must be >= 1, got {args.n}")
+        raise UsageError("--n", f"got {args.n}", "must be an integer >= 1")
     model = _model(args)
     md = minimum_damping(model, list(np.linspace(ks[0], ks[1], args.n)) if args.n > 1 else [ks[0]], speeds,
                          progress_bar=not args.json and not args.quiet)
@@ -188,8 +170,8 @@ def cmd_export(args) -> int:
     from analysis.export import FORMATS, export_model
 
     if args.format not in FORMATS:
-        raise _usage(f"--format must be one of {', '.join(FORMATS)}, got {args.format!r}")
-    speeds = _pair(args.speeds, "speeds", 0.0, unit="m/s")
+        raise UsageError("--format", f"got {args.format!r}", f"one of {', '.join(FORMATS)}")
+    speeds = _speeds(args.speeds)
     model = _model(args)
     paths = export_model(model, args.format, args.out, speeds=speeds)
     for p in paths:
@@ -199,10 +181,8 @@ def cmd_export(args) -> int:
 
 def add_cli(subparsers) -> None:
     """Add the bifurcation / damping / export subcommands to an argparse subparsers object."""
-    from analysis.cli import _add_bike_options
-
-    p = subparsers.add_parser("bifurcation", help="one-parameter bifurcation diagram in v (paper Figure 8)")
-    _add_bike_options(p)
+    p = add_command(subparsers, "bifurcation", "one-parameter bifurcation diagram in v (paper Figure 8)",
+                    parents=[bike_parent()])
     p.add_argument("--speeds", default="5:25", help="speed range START:STOP in m/s")
     p.add_argument("--ntst", type=int, default=80, help="collocation mesh intervals")
     p.add_argument("--json", action="store_true")
@@ -210,10 +190,8 @@ def add_cli(subparsers) -> None:
     p.add_argument("--plot", metavar="FILE.png", help="figure (+ FILE.json, FILE.npz beside it)")
     p.set_defaults(func=cmd_bifurcation)
 
-    p = subparsers.add_parser("bifurcation2", help="two-parameter diagram in (v, k_beta) (paper Figure 10)",
-                              conflict_handler="resolve")
-    _add_bike_options(p)
-    _replace_k_beta(p)     # --k-beta is a range here
+    p = add_command(subparsers, "bifurcation2", "two-parameter diagram in (v, k_beta) (paper Figure 10)",
+                    parents=[bike_parent(k_beta="range")])
     p.add_argument("--speeds", default="5:25", help="speed range START:STOP in m/s")
     p.add_argument("--slices", type=int, default=11, help="k_beta slices used to classify the regions")
     p.add_argument("--no-regions", action="store_true", help="curves only (no slices, no shading)")
@@ -222,10 +200,8 @@ def add_cli(subparsers) -> None:
     p.add_argument("--plot", metavar="FILE.png")
     p.set_defaults(func=cmd_bifurcation2)
 
-    p = subparsers.add_parser("damping", help="minimum steering damping against wobble (paper Figure 14)",
-                              conflict_handler="resolve")
-    _add_bike_options(p)
-    _replace_k_beta(p)
+    p = add_command(subparsers, "damping", "minimum steering damping against wobble (paper Figure 14)",
+                    parents=[bike_parent(k_beta="range")])
     p.add_argument("--speeds", default="5:25", help="speed window START:STOP in m/s")
     p.add_argument("--n", type=int, default=11, help="number of k_beta values")
     p.add_argument("--json", action="store_true")
@@ -233,17 +209,8 @@ def add_cli(subparsers) -> None:
     p.add_argument("--plot", metavar="FILE.png")
     p.set_defaults(func=cmd_damping)
 
-    p = subparsers.add_parser("export", help="export the reduced model (json | auto07p)")
-    _add_bike_options(p)
+    p = add_command(subparsers, "export", "export the reduced model (json | auto07p)", parents=[bike_parent()])
     p.add_argument("--format", required=True, help="json or auto07p")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--speeds", default="5:25", help="speed window of the AUTO constants files, m/s")
     p.set_defaults(func=cmd_export)
-
-
-def _replace_k_beta(p) -> None:
-    """Make --k-beta a START:STOP range (stored in ``k_beta_range``; ``k_beta`` itself stays None).
-    The parser must have ``conflict_handler="resolve"``."""
-    p.add_argument("--k-beta", dest="k_beta_range", metavar="START:STOP",
-                   help="k_beta range in N m/rad, e.g. 3500:6000")
-    p.set_defaults(k_beta=None)

@@ -1,0 +1,70 @@
+"""`shimmy compare`: the cross-check of the Exudyn multibody model against the reduced ODE."""
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+from analysis.cli.errors import UsageError
+from analysis.cli.options import NORMAL_LOAD_HELP, add_command, bike_from_args, bike_parent
+from analysis.cli.ranges import parse_list, parse_range
+
+PARTS = ("linear", "cycles", "onset")
+
+
+def add_cli(subparsers) -> None:
+    from analysis.compare import CYCLE_DURATIONS_S, DEFAULT_CYCLE_DURATION_S, DEFAULT_NORMAL_LOAD
+    from bikes.multibody.model import NORMAL_LOADS
+
+    p = add_command(subparsers, "compare", "cross-check the multibody model against the reduced model",
+                    parents=[bike_parent()])
+    p.add_argument("--speeds", default="13.5,14.1,15", help="a,b,c or START:STOP:STEP in m/s")
+    p.add_argument("--duration", type=float, default=None,
+                   help="each constant-speed run, s (>= 10); default per speed, long enough to settle "
+                        f"({', '.join(f'{v:g} m/s: {d:g} s' for v, d in CYCLE_DURATIONS_S.items())}, "
+                        f"else {DEFAULT_CYCLE_DURATION_S:g} s)")
+    p.add_argument("--parts", default="linear,cycles,onset", help="comma-separated: linear, cycles, onset")
+    p.add_argument("--normal-load", choices=NORMAL_LOADS, default=DEFAULT_NORMAL_LOAD, help=NORMAL_LOAD_HELP)
+    p.add_argument("--ramp", default="13:16:0.1", metavar="START:END:RATE",
+                   help="wobble-onset ramp, m/s, m/s, m/s^2")
+    p.add_argument("--no-isolate", action="store_true", help="leave out the isolation runs")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_compare)
+
+
+def _ramp(text: str):
+    from bikes.speed import LinearRamp
+
+    a, b, rate = parse_list(text, "--ramp", count=3, sep=":", names="START:END:RATE (m/s, m/s, m/s^2 > 0)")
+    try:
+        return LinearRamp(a, b, rate)
+    except ValueError as exc:
+        raise UsageError("--ramp", f"got {text!r}: {exc}", "START:END:RATE (m/s, m/s, m/s^2 > 0)") from None
+
+
+def _cmd_compare(args) -> int:
+    from analysis.compare import DIFFERS, HOLDS, NA, compare_models
+
+    speeds = parse_range(args.speeds, "--speeds", low=0.0, low_open=True, unit="m/s")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration >= 10.0):
+        raise UsageError("--duration", f"got {args.duration!r}", "must be a number of seconds >= 10")
+    parts = tuple(s.strip() for s in args.parts.split(",") if s.strip())
+    bad = set(parts) - set(PARTS)
+    if not parts or bad:
+        raise UsageError("--parts", f"unknown {sorted(bad) or parts}", f"choose from {', '.join(PARTS)}")
+    ramp = _ramp(args.ramp)
+    bike = bike_from_args(args)
+
+    def progress(text):
+        print(f"shimmy compare: {text}", file=sys.stderr, flush=True)
+
+    cmp = compare_models(bike, speeds=tuple(speeds), duration_s=args.duration, normal_load=args.normal_load,
+                         ramp=ramp, parts=parts, isolate=not args.no_isolate, progress=progress)
+    if args.json:
+        print(json.dumps(cmp.to_dict()))
+        return 0
+    v = cmp.verdicts
+    print(f"bike {bike.name!r}: reduced-order ODE vs Exudyn multibody (tyre contact, {args.normal_load} loads); "
+          f"{v[HOLDS]} hold, {v[DIFFERS]} differ, {v[NA]} n/a; {cmp.run_time_s:.0f} s")
+    print(cmp.table())
+    return 0

@@ -1,0 +1,39 @@
+"""The `shimmy` parser, built from one module per command group, and `main`."""
+from __future__ import annotations
+
+import sys
+import warnings
+
+from analysis.cli import bifurcation, calibrate, compare, linear, report, rides, scenario, simulate, sweep
+from analysis.cli.errors import USAGE, Parser, run_command
+
+# the order of `shimmy --help`
+GROUPS = (linear, simulate, report, bifurcation, compare, calibrate, rides, scenario, sweep)
+
+
+def build_parser() -> Parser:
+    parser = Parser(prog="shimmy", description="Bicycle shimmy (wobble) toolkit")
+    parser.add_argument("--debug", action="store_true", help="print the traceback of an error (for reporting a bug)")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for group in GROUPS:
+        group.add_cli(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse `argv` (default: the process's arguments) and run the command; returns the exit status."""
+    parser = build_parser()
+    try:
+        args, extra = parser.parse_known_args(argv)
+    except SystemExit as exc:  # --help, or a parse error already printed as one line
+        return int(exc.code or 0)
+    prog = getattr(args, "prog", f"shimmy {args.command}")
+    if extra:  # reported here, so that the line names the command they were given to
+        print(f"{prog}: error: {extra[0]}: unrecognized argument; see {prog} --help", file=sys.stderr)
+        return USAGE
+    warnings.filterwarnings("ignore", category=UserWarning, module="sympy")
+    return run_command(args, prog)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,98 @@
+"""What the commands share: the bike options (one parent parser), the --debug flag, and loading
+the bike those options describe."""
+from __future__ import annotations
+
+import argparse
+import math
+
+from analysis.cli.errors import UsageError
+
+DEFAULT_BIKE = "racing-hands-on"
+NORMAL_LOAD_HELP = ("multibody tyre normal loads: compliant (radial tyre springs, the default), constraint "
+                    "(rigid contact's constraint forces) or static")
+
+
+def debug_parent() -> argparse.ArgumentParser:
+    """--debug, on every command (SUPPRESS: `shimmy --debug eig` and `shimmy eig --debug` both work)."""
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                   help="print the traceback of an error (for reporting a bug)")
+    return p
+
+
+def bike_parent(*, bike_default: str | None = DEFAULT_BIKE, bike_help: str = "shipped bike name or path of a TOML file",
+                k_beta: str | None = "value", c_delta: bool = True,
+                set_help: str = "override any parameter, e.g. front_frame.mass_kg=3.1 (SI units)"
+                ) -> argparse.ArgumentParser:
+    """The bike options, declared once: --bike, --k-beta (`k_beta`: "value", "range" for the
+    two-parameter commands, where it is START:STOP in ``args.k_beta_range``, or None), --c-delta
+    and --set."""
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--bike", default=bike_default, help=bike_help)
+    if k_beta == "value":
+        p.add_argument("--k-beta", type=float, help="frame twist stiffness k_beta, N m/rad")
+    elif k_beta == "range":
+        p.add_argument("--k-beta", dest="k_beta_range", metavar="START:STOP",
+                       help="k_beta range in N m/rad, e.g. 3500:6000")
+        p.set_defaults(k_beta=None)
+    if c_delta:
+        p.add_argument("--c-delta", type=float, help="additional steering damper c_delta, N m s/rad")
+    p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help=set_help)
+    return p
+
+
+def add_command(subparsers, name: str, help: str, *, parents=(), **kwargs) -> argparse.ArgumentParser:
+    """A subcommand with the shared --debug flag; `parents` add shared option groups."""
+    p = subparsers.add_parser(name, help=help, parents=[*parents, debug_parent()], **kwargs)
+    p.set_defaults(prog=p.prog)
+    return p
+
+
+def parse_overrides(items, k_beta: float | None = None, c_delta: float | None = None) -> dict:
+    """--set PATH=VALUE items (numbers where they parse) plus the --k-beta / --c-delta shortcuts."""
+    overrides = {}
+    for item in items or ():
+        path, sep, value = item.partition("=")
+        if not sep or not path.strip():
+            raise UsageError("--set", f"got {item!r}", "expected PATH=VALUE, e.g. front_frame.mass_kg=3.1")
+        try:
+            overrides[path.strip()] = float(value)
+        except ValueError:
+            overrides[path.strip()] = value.strip()
+    if k_beta is not None:
+        overrides["k_beta_Nm_rad"] = k_beta
+    if c_delta is not None:
+        overrides["c_delta_Nms_rad"] = c_delta
+    return overrides
+
+
+def overrides_from_args(args) -> dict:
+    """The overrides the bike options of `args` give (--set, --k-beta, --c-delta, where present)."""
+    return parse_overrides(getattr(args, "set", ()), getattr(args, "k_beta", None), getattr(args, "c_delta", None))
+
+
+def bike_from_args(args):
+    """The Bike of --bike with the overrides of --set / --k-beta / --c-delta; an error names the option
+    it comes from (--bike for the file, the override options for the overrides)."""
+    from bikes import BikeParameterError, load_bike
+
+    overrides = overrides_from_args(args)
+    try:
+        bike = load_bike(args.bike)
+    except BikeParameterError as exc:
+        raise UsageError("--bike", str(exc)) from None
+    if not overrides:
+        return bike
+    try:
+        return bike.with_overrides(overrides)
+    except BikeParameterError as exc:
+        given = [o for o, key in (("--set", "set"), ("--k-beta", "k_beta"), ("--c-delta", "c_delta"))
+                 if getattr(args, key, None)]
+        raise UsageError("/".join(given) or "--set", str(exc)) from None
+
+
+def positive(field: str, value: float, unit: str = "") -> float:
+    """`value` if finite and > 0, else a UsageError naming `field`."""
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise UsageError(field, f"got {value!r}", "must be a finite number > 0" + (f" {unit}" if unit else ""))
+    return value

@@ -1,0 +1,79 @@
+"""`shimmy simulate`: one run at constant speed, reduced or multibody, and its regime."""
+from __future__ import annotations
+
+import json
+
+from analysis.cli.errors import UsageError
+from analysis.cli.options import NORMAL_LOAD_HELP, add_command, bike_from_args, bike_parent, positive
+
+
+def _model(args, bike):
+    from bikes.reduced import ReducedBicycle
+
+    if args.model == "multibody":
+        from bikes.multibody import MultibodyBicycle
+
+        contact = args.contact or "tyre"
+        if contact == "ideal" and args.normal_load:
+            raise UsageError("--normal-load", "given with --contact ideal",
+                             "applies to --contact tyre only (ideal contact has no tyres)")
+        return MultibodyBicycle(bike, contact=contact, normal_load=args.normal_load or "compliant")
+    if args.contact or args.normal_load:
+        raise UsageError("--contact" if args.contact else "--normal-load", "given with the reduced model",
+                         "--contact and --normal-load apply to --model multibody only")
+    return ReducedBicycle(bike)
+
+
+def _print(res, reg, args) -> None:
+    print(f"{res.summary()}; regime: {reg.regime}")
+    if reg.frequencies_hz:
+        print("  frequencies: " + ", ".join(f"{f:.3f} Hz" for f in reg.frequencies_hz))
+    for k, v in reg.amplitudes.items():
+        print(f"  {k:24s} {v:10.4f}")
+    if reg.phase_roll_vs_yaw_rate_deg is not None:
+        print(f"  roll rate leads yaw rate by {reg.phase_roll_vs_yaw_rate_deg:.0f} deg")
+    if args.plot:
+        print(f"  plot written to {args.plot}")
+
+
+def cmd_simulate(args) -> int:
+    from analysis.regimes import classify
+
+    positive("--speed", args.speed, "m/s")
+    positive("--duration", args.duration, "s")
+    bike = bike_from_args(args)
+    model = _model(args, bike)
+    res = model.simulate(args.speed, args.duration)
+    reg = classify(res)
+    out = {"status": res.status, "message": res.message, "regime": reg.regime,
+           "frequencies_hz": list(reg.frequencies_hz),
+           "amplitudes": {k: round(v, 6) for k, v in reg.amplitudes.items()},
+           "phase_roll_vs_yaw_rate_deg": reg.phase_roll_vs_yaw_rate_deg,
+           "sensor": res.sensor, "model": res.model}
+    if res.fall_time_s is not None:
+        out["fall_time_s"] = res.fall_time_s
+    if args.plot:
+        from analysis.plots import plot_simulation
+
+        plot_simulation(res, args.plot, title=f"{bike.name}, v = {args.speed:g} m/s ({reg.regime})")
+    if args.json:
+        print(json.dumps(out))
+    else:
+        _print(res, reg, args)
+    return 0
+
+
+def add_cli(subparsers) -> None:
+    from bikes.multibody.model import CONTACTS, NORMAL_LOADS
+
+    p = add_command(subparsers, "simulate", "time simulation at constant speed", parents=[bike_parent()])
+    p.add_argument("--model", choices=["reduced", "multibody"], default="reduced")
+    p.add_argument("--contact", choices=CONTACTS, default=None,
+                   help="multibody road contact: tyre (the paper's tyres, default) or ideal (no slip: the "
+                        "Whipple limit)")
+    p.add_argument("--normal-load", choices=NORMAL_LOADS, default=None, help=NORMAL_LOAD_HELP)
+    p.add_argument("--speed", type=float, required=True, help="forward speed, m/s")
+    p.add_argument("--duration", type=float, default=20.0, help="simulated time, s")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", metavar="FILE.png", help="draw time series and spectra")
+    p.set_defaults(func=cmd_simulate)
