@@ -115,3 +115,26 @@ def harmonics_hz(f0_hz: float, low_hz: float, high_hz: float) -> tuple[float, ..
     if not f0_hz or f0_hz <= 0:
         return ()
     return tuple(k * f0_hz for k in range(max(2, int(np.ceil(low_hz / f0_hz))), int(high_hz / f0_hz) + 1))
+
+
+WOBBLE_BAND_HZ = (4.0, 15.0)  # above weave (~1 Hz), below the tyre-lag and structural modes
+
+
+def band_envelope(t_s, signal, band_hz=WOBBLE_BAND_HZ, order: int = 4, remove_mean: bool = True):
+    """(band-passed signal, Hilbert envelope) of `signal` sampled at `t_s` (uniform): Butterworth of
+    `order`, zero phase (`sosfiltfilt`), envelope the modulus of the analytic signal. The signal's
+    mean is removed first unless `remove_mean` is False."""
+    from scipy.signal import butter, hilbert, sosfiltfilt
+
+    t = np.asarray(t_s, float)
+    x = np.asarray(signal, float)
+    if t.size < 32 or x.shape != t.shape:
+        raise ValueError(f"onset analysis needs >= 32 samples of a signal shaped like t_s, got {x.shape} and {t.shape}")
+    dt = float(np.median(np.diff(t)))
+    fs = 1.0 / dt
+    lo, hi = band_hz
+    if not (0 < lo < hi < 0.5 * fs):
+        raise ValueError(f"band_hz must satisfy 0 < low < high < Nyquist = {0.5 * fs:g} Hz, got {tuple(band_hz)}")
+    sos = butter(order, [lo, hi], btype="bandpass", fs=fs, output="sos")
+    y = sosfiltfilt(sos, x - x.mean() if remove_mean else x)
+    return y, np.abs(hilbert(y))

@@ -1,0 +1,132 @@
+"""Figures of rides and of the hysteresis study (headless matplotlib, written atomically)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from analysis.plots import new_figure, save_png
+from analysis.rides.hysteresis_result import HysteresisResult
+from analysis.rides.onset import spectrogram
+from analysis.rides.ride import RideResult
+
+
+def plot_ride(ride: RideResult, path, title: str = "", max_hz: float = 20.0) -> Path:
+    """Figure 9 analogue: (a) lateral acceleration with its wobble-band envelope and threshold,
+    (b) spectrogram, (c) forward speed with the reference speeds (v_NS) as horizontal lines."""
+    fig, ax = new_figure(3, 1, (9, 9), sharex=True)
+    s, o = ride.signals, ride.onset
+    a0, a1, a2 = ax[0, 0], ax[1, 0], ax[2, 0]
+    a0.plot(s.t_s, s.lateral_acceleration_g, lw=0.5, color="0.3", label="lateral acceleration")
+    a0.plot(o.t_s, o.envelope_g, lw=1.2, color="C3", label=f"envelope {o.band_hz[0]:g}-{o.band_hz[1]:g} Hz")
+    a0.axhline(o.threshold_g, ls=":", color="C3", lw=1, label=f"threshold {o.threshold_g:g} g")
+    for e in o.episodes:
+        a0.axvspan(e.t_start_s, e.t_end_s if e.t_end_s is not None else s.t_s[-1], color="C3", alpha=0.08)
+    a0.set(ylabel="lateral acc. [g]", title=title or f"{ride.scenario.name} ({ride.simulation.model}): "
+           f"{'wobble' if o.wobbles else 'no wobble'}")
+    a0.legend(loc="upper left", fontsize=8)
+    if s.t_s.size > 64:
+        f, tt, amp = spectrogram(s.t_s, s.lateral_acceleration_g, window_s=min(2.0, 0.25 * (s.t_s[-1] - s.t_s[0])),
+                                 max_hz=max_hz)
+        mesh = a1.pcolormesh(tt, f, 20 * np.log10(amp + 1e-6), shading="auto", cmap="magma")
+        fig.colorbar(mesh, ax=a1, label="dB re 1 g")
+    a1.set(ylabel="frequency [Hz]", ylim=(0, max_hz))
+    a2.plot(s.t_s, s.speed_m_s, color="k", lw=1.2, label="speed")
+    for k, (label, v) in enumerate(sorted(ride.reference_speeds_m_s.items(), key=lambda kv: -kv[1])):
+        a2.axhline(v, ls="--", lw=1, color=f"C{k}", label=f"{label} = {v:g} m/s")
+    for e in o.episodes:
+        if not e.started_before_record:
+            a2.plot([e.t_start_s], [e.speed_start_m_s], "v", color="C3")
+        if e.t_end_s is not None:
+            a2.plot([e.t_end_s], [e.speed_end_m_s], "^", color="C2")
+    a2.set(xlabel="t [s]", ylabel="speed [m/s]")
+    a2.legend(loc="best", fontsize=8)
+    return save_png(fig, path)
+
+
+def _loops_panel(a0, result: HysteresisResult, title: str) -> None:
+    """Wobble level against speed for every ramp, with the constant-speed levels and the reference."""
+    import matplotlib
+
+    rel = result.onset_fraction is not None
+    cmap = matplotlib.colormaps["viridis"]
+    la = np.log([r.acceleration_m_s2 for r in result.runs])
+    span = float(la.max() - la.min()) or 1.0
+    for k, r in enumerate(result.runs):
+        if r.trace:
+            a0.plot(r.trace["speed_m_s"], r.trace["level"] if rel and "level" in r.trace else r.trace["envelope_g"],
+                    lw=0.8, color=cmap(0.9 * (la[k] - la.min()) / span), label=f"a = {r.acceleration_m_s2:g} m/s^2")
+    crit = result.onset_fraction if rel else result.threshold_g
+    a0.axhline(crit, ls=":", color="k", lw=1, label=(f"criterion {crit:g} x cycle" if rel else f"threshold {crit:g} g"))
+    if result.quasi_static:
+        vq = [q["speed_m_s"] for q in result.quasi_static]
+        a0.plot(vq, [q["level_from_below"] for q in result.quasi_static], "ko", ms=4, label="constant speed, from below")
+        a0.plot(vq, [q["level_from_above"] for q in result.quasi_static], "kx", ms=5, label="constant speed, from above")
+    ref = result.reference_speed_m_s
+    if ref is not None:
+        lab = "v_NSwo (continuation)" if rel and result.reference.ns_speed_m_s is not None else "wobble Hopf"
+        a0.axvline(ref, ls="--", color="0.4", lw=1, label=f"{lab} {ref:.3f} m/s")
+    a0.set(xlabel="speed [m/s]", ylabel="envelope / wobble-cycle amplitude" if rel else "wobble-band envelope [g]",
+           yscale="linear" if rel else "log", title=title or f"{result.bike}: wobble along the ramps")
+    if rel:
+        a0.set_ylim(0, 1.3)
+    a0.legend(fontsize=7, loc="best")
+
+
+def _speeds_panel(a1, result: HysteresisResult) -> None:
+    """Onset and disappearance speeds and the loop width against the acceleration, with their
+    a -> 0 limits (the width on a twin axis)."""
+    ref = result.reference_speed_m_s
+    acc = np.array([r.acceleration_m_s2 for r in result.runs])
+    on = np.array([np.nan if r.onset_phase != "approach" else r.onset_speed_m_s for r in result.runs], float)
+    off = np.array([np.nan if r.disappearance_phase != "return" else r.disappearance_speed_m_s for r in result.runs], float)
+    a1.semilogx(acc, on, "v-", color="C3", label="onset (accelerating)")
+    a1.semilogx(acc, off, "^-", color="C2", label="disappearance (decelerating)")
+    lims = result.fit.get("limits", {}) if result.fit else {}
+    aa = np.geomspace(acc.min() / 10, acc.max(), 100)
+
+    def fit_grid(lim):
+        return np.geomspace(lim.get("a_min", acc.min()) / 10, lim.get("a_max", acc.max()), 100)
+
+    for key, color in (("onset", "C3"), ("disappearance", "C2")):
+        lim = lims.get(key)
+        if lim:
+            g = fit_grid(lim)
+            a1.semilogx(g, lim["y0"] + lim["C"] * g ** lim["p"], "-", color=color, lw=0.7, alpha=0.6,
+                        label=f"{key} -> {lim['y0']:.3f} m/s (a -> 0)")
+    shown = np.concatenate([on[np.isfinite(on)], off[np.isfinite(off)]] + ([[ref]] if ref is not None else []))
+    if shown.size:
+        a1.set_ylim(shown.min() - 0.15, shown.max() + 0.15)
+    if ref is not None:
+        a1.axhline(ref, ls="--", color="0.4", lw=1, label=f"reference {ref:.3f} m/s")
+    a1.set(xlabel="acceleration [m/s^2]", ylabel="speed [m/s]",
+           title=f"verdict: {result.verdict}" + ("" if result.loop_vanishes is None else
+                                                  f"; loop vanishes at a -> 0: {result.loop_vanishes}"))
+    a1.legend(fontsize=7, loc="upper left")
+    tw = a1.twinx()
+    width = np.array([np.nan if r.width_m_s is None else r.width_m_s for r in result.runs], float)
+    tw.semilogx(acc, width, "o:", color="C0", label="loop width")
+    bound = np.array([np.nan if r.width_lower_bound_m_s is None else r.width_lower_bound_m_s for r in result.runs], float)
+    if np.any(np.isfinite(bound)):
+        tw.semilogx(acc, bound, "o", mfc="none", color="C0", label="width >= (loop not closed)")
+    lim = lims.get("width")
+    if lim:
+        g = fit_grid(lim)
+        tw.semilogx(g, lim["y0"] + lim["C"] * g ** lim["p"], "-", color="C0", lw=0.8, alpha=0.6,
+                    label=f"width -> {lim['y0']:.3f} m/s (~a^{lim['p']:.2f})")
+    elif result.fit.get("loglog_exponent") is not None:
+        p = result.fit["loglog_exponent"]
+        tw.semilogx(aa, result.fit["loglog_prefactor_m_s"] * aa ** p, "-", color="C0", lw=0.8, alpha=0.6,
+                    label=f"fit ~ a^{p:.2f}")
+    tw.set_ylabel("loop width [m/s]", color="C0")
+    tw.legend(fontsize=7, loc="lower right")
+
+
+def plot_hysteresis(result: HysteresisResult, path, title: str = "") -> Path:
+    """(left) wobble level (envelope, or envelope / wobble-cycle amplitude) against speed for every
+    ramp: the loops, with the constant-speed (quasi-static) levels; (right) onset and disappearance
+    speeds and loop width against the acceleration, with their a -> 0 limits."""
+    fig, ax = new_figure(1, 2, (13, 4.8))
+    _loops_panel(ax[0, 0], result, title)
+    _speeds_panel(ax[0, 1], result)
+    return save_png(fig, path)
