@@ -196,6 +196,114 @@ STOP_SPEED_M_S = 0.03
 STOP_FREQUENCY_REL = 0.02
 
 
+@dataclass
+class _Problem:
+    """The fit: free parameter paths, their bounds (lo, hi), the nominal values the prior pulls to."""
+
+    bike: Bike
+    free: tuple
+    lo: np.ndarray
+    hi: np.ndarray
+    x_nominal: np.ndarray
+
+    def candidate(self, z):
+        """The bike with the free parameters at `z`, or None if that makes an impossible body."""
+        from bikes.parameters import BikeParameterError
+
+        try:
+            return self.bike.with_overrides(dict(zip(self.free, map(float, z))))
+        except BikeParameterError:
+            return None
+
+    def prior(self, z, weight):
+        return weight * (z - self.x_nominal) / (self.hi - self.lo)
+
+    def values(self, z) -> dict:
+        return dict(zip(self.free, map(float, z)))
+
+
+def _linear_stage(pb: _Problem, targets: dict, points, prior_weight: float, progress: bool):
+    """Stage 1: bounded least squares on the smooth linear residuals from each start; (best, history)."""
+    from tqdm import tqdm
+
+    n_linear = residuals(pb.bike, targets).size
+
+    def fun(z):
+        b = pb.candidate(z)
+        fit = np.full(n_linear, 1e2) if b is None else residuals(b, targets)
+        return np.concatenate([fit, pb.prior(z, prior_weight)])
+
+    best, history = None, []
+    for x0 in tqdm(points, desc="calibration starts", disable=not progress):
+        sol = least_squares(fun, x0, bounds=(pb.lo, pb.hi), x_scale=pb.hi - pb.lo, diff_step=1e-4, max_nfev=400)
+        history.append({"start": pb.values(x0), "end": pb.values(sol.x), "cost": float(sol.cost),
+                        "status": int(sol.status)})
+        if best is None or sol.cost < best.cost:
+            best = sol
+    return best, history
+
+
+def _nonlinear_stage(pb: _Problem, targets: dict, nonlinear: dict, x0, max_nfev: int, prior_weight: float,
+                     checkpoint, progress: bool):
+    """Stage 2: exact Hopf speeds and frequencies with the continuation's NS / LPC speeds, from `x0`,
+    stopped once every target is met to STOP_SPEED_M_S / STOP_FREQUENCY_REL; the best point so far
+    is kept in `checkpoint`. Returns scipy's solution."""
+    from tqdm import tqdm
+
+    best_seen = {"cost": math.inf}
+    n_res = len(targets) + len(nonlinear)
+    bar = tqdm(desc="nonlinear stage (evaluations)", unit="eval", disable=not progress)
+
+    def fun2(z):
+        b = pb.candidate(z)
+        fit = (np.full(n_res, 1e2) if b is None else
+               np.concatenate([exact_residuals(b, targets), nonlinear_residuals(b, nonlinear)]))
+        r = np.concatenate([fit, pb.prior(z, prior_weight)])
+        cost = 0.5 * float(r @ r)
+        bar.update(1)
+        bar.set_postfix_str(f"cost {min(cost, best_seen['cost']):.3g}")
+        if checkpoint is not None and cost < best_seen["cost"]:  # a long fit can be stopped without loss
+            atomic_write_text(Path(checkpoint), json.dumps({"cost": cost, "values": pb.values(z)}))
+        best_seen["cost"] = min(best_seen["cost"], cost)
+        return r
+
+    names = list(targets) + list(nonlinear)
+    scales = np.array([_EXACT_SCALE.get(k, _NONLINEAR_SCALE_M_S) for k in names])
+    wanted = {**targets, **nonlinear}
+    limits = np.array([STOP_FREQUENCY_REL * wanted[k] if k.endswith("_hz") else STOP_SPEED_M_S for k in names])
+
+    def good_enough(intermediate_result):
+        if np.all(np.abs(intermediate_result.fun[:n_res] * scales) <= limits):
+            raise StopIteration  # scipy ends the fit with status -2 and keeps this point
+
+    # forward differences of 1 % of each bound width: the continuation's speeds are accurate to
+    # ~1e-6 m/s, so this step is well above their noise
+    span = pb.hi - pb.lo
+    sol = least_squares(fun2, x0, bounds=(pb.lo, pb.hi), x_scale=span,
+                        diff_step=1e-2 * span / np.maximum(np.abs(x0), 1.0), max_nfev=max_nfev, xtol=1e-5,
+                        ftol=1e-4, callback=good_enough)
+    bar.close()
+    return sol
+
+
+def _bike_reference(bike: Bike) -> str:
+    """How the record names the starting bike: a shipped one by its name, else its path."""
+    from bikes.parameters import DATA_DIR
+
+    origin = Path(bike.origin) if bike.origin else None
+    return bike.name if origin is None else origin.stem if origin.parent == DATA_DIR else str(origin)
+
+
+def _check_start(start, free, nonlinear) -> None:
+    if start is None:
+        return
+    missing = set(free) - set(start)
+    if missing:
+        raise ValueError(f"start: no value for the free parameter(s) {sorted(missing)}")
+    if not nonlinear:
+        raise ValueError("start: a given start continues the nonlinear stage; use it with nonlinear targets")
+
+
 def calibrate(bike: Bike, free=DEFAULT_FREE, targets: dict = PAPER_TARGETS, starts: int = 6, seed: int = 0,
               bounds: dict | None = None, progress: bool = True, prior_weight: float = PRIOR_WEIGHT,
               nonlinear: dict | None = None, max_nfev_nonlinear: int = NONLINEAR_MAX_NFEV,
@@ -208,24 +316,15 @@ def calibrate(bike: Bike, free=DEFAULT_FREE, targets: dict = PAPER_TARGETS, star
     own values and a seeded Latin hypercube), keeping the best least-squares solution. Stage 2 (with
     `nonlinear` targets): from that solution, the exact Hopf speeds and frequencies together with the
     continuation's NS / LPC speeds (~5 s per evaluation), by the same bounded trust-region least
-    squares, at most `max_nfev_nonlinear` trust-region steps (each n + 1 evaluations). Both stages add a weak pull towards the
-    `nominal` values (default: the bike's own, clipped to the bounds) per unit of bound width, which
-    picks the admissible set closest to the measurements when there are more parameters than targets.
-    A parameter set that makes an impossible body (e.g. inertias breaking the triangle inequality)
-    is a large misfit, not an error.
+    squares, at most `max_nfev_nonlinear` trust-region steps (each n + 1 evaluations). Both stages add
+    a weak pull towards the `nominal` values (default: the bike's own, clipped to the bounds) per unit
+    of bound width, which picks the admissible set closest to the measurements when there are more
+    parameters than targets. A parameter set that makes an impossible body (e.g. inertias breaking
+    the triangle inequality) is a large misfit, not an error.
 
     `start` ({path: value} of all free parameters, e.g. the checkpoint of an earlier run): skip
     stage 1 and start stage 2 there (a long nonlinear fit continued in a second run)."""
-    from tqdm import tqdm
-
-    from bikes.parameters import BikeParameterError
-
-    from bikes.parameters import DATA_DIR
-
-    # what to record: only the caller's bounds (not the merged defaults), a shipped bike by its name
-    bounds_override = {k: list(v) for k, v in (bounds or {}).items()}
-    origin = Path(bike.origin) if bike.origin else None
-    bike_ref = bike.name if origin is None else origin.stem if origin.parent == DATA_DIR else str(origin)
+    bounds_override = {k: list(v) for k, v in (bounds or {}).items()}  # recorded: only the caller's bounds
     bounds = {**PLAUSIBLE_BOUNDS, **(bounds or {})}
     free = tuple(free)
     for name in free:
@@ -234,99 +333,46 @@ def calibrate(bike: Bike, free=DEFAULT_FREE, targets: dict = PAPER_TARGETS, star
     lo = np.array([bounds[k][0] for k in free])
     hi = np.array([bounds[k][1] for k in free])
     started = time.time()
-    settings = {"bike": bike_ref, "free": list(free), "starts": starts, "seed": seed,
+    settings = {"bike": _bike_reference(bike), "free": list(free), "starts": starts, "seed": seed,
                 "prior_weight": prior_weight, "nominal": dict(nominal or {}), "bounds_override": bounds_override,
                 "nonlinear": dict(nonlinear) if nonlinear else None, "max_nfev_nonlinear": max_nfev_nonlinear,
                 "nonlinear_prior_weight": nonlinear_prior_weight, "start": dict(start) if start else None}
-    if start is not None:
-        missing = set(free) - set(start)
-        if missing:
-            raise ValueError(f"start: no value for the free parameter(s) {sorted(missing)}")
-        if not nonlinear:
-            raise ValueError("start: a given start continues the nonlinear stage; use it with nonlinear targets")
-
-    x_nominal = np.clip([(nominal or {}).get(k, bike.get(k)) for k in free], lo, hi)
-    x_own = np.clip([bike.get(k) for k in free], lo, hi)
-
-    def candidate(z):
-        try:
-            return bike.with_overrides(dict(zip(free, map(float, z))))
-        except BikeParameterError:
-            return None
-
-    def prior(z, weight):
-        return weight * (z - x_nominal) / (hi - lo)
-
-    n_linear = residuals(bike, targets).size
-
-    def fun(z):
-        b = candidate(z)
-        fit = np.full(n_linear, 1e2) if b is None else residuals(b, targets)
-        return np.concatenate([fit, prior(z, prior_weight)])
-
-    points = [x_own]
+    _check_start(start, free, nonlinear)
+    pb = _Problem(bike, free, lo, hi, np.clip([(nominal or {}).get(k, bike.get(k)) for k in free], lo, hi))
+    points = [np.clip([bike.get(k) for k in free], lo, hi)]
     if starts > 1:
         points += list(qmc.scale(qmc.LatinHypercube(d=len(free), seed=seed).random(starts - 1), lo, hi))
     if start is not None:
         points = []
-    best, history = None, []
-    for x0 in tqdm(points, desc="calibration starts", disable=not progress):
-        sol = least_squares(fun, x0, bounds=(lo, hi), x_scale=hi - lo, diff_step=1e-4, max_nfev=400)
-        history.append({"start": dict(zip(free, map(float, x0))), "end": dict(zip(free, map(float, sol.x))),
-                        "cost": float(sol.cost), "status": int(sol.status)})
-        if best is None or sol.cost < best.cost:
-            best = sol
+    best, history = _linear_stage(pb, targets, points, prior_weight, progress)
     n_fit = None if best is None else best.fun.size - len(free)
-    x_stage2 = np.clip([start[k] for k in free], lo, hi) if start is not None else (None if best is None else best.x)
     if nonlinear:
-        best_seen = {"cost": math.inf}
-        n_res = len(targets) + len(nonlinear)
-        bar = tqdm(desc="nonlinear stage (evaluations)", unit="eval", disable=not progress)
-
-        def fun2(z):
-            b = candidate(z)
-            fit = (np.full(n_res, 1e2) if b is None else
-                   np.concatenate([exact_residuals(b, targets), nonlinear_residuals(b, nonlinear)]))
-            r = np.concatenate([fit, prior(z, nonlinear_prior_weight)])
-            cost = 0.5 * float(r @ r)
-            bar.update(1)
-            bar.set_postfix_str(f"cost {min(cost, best_seen['cost']):.3g}")
-            if checkpoint is not None and cost < best_seen["cost"]:  # a long fit can be stopped without loss
-                atomic_write_text(Path(checkpoint), json.dumps({"cost": cost, "values": dict(zip(free, map(float, z)))}))
-            best_seen["cost"] = min(best_seen["cost"], cost)
-            return r
-
-        names = list(targets) + list(nonlinear)
-        scales = np.array([_EXACT_SCALE.get(k, _NONLINEAR_SCALE_M_S) for k in names])
-        wanted = {**targets, **nonlinear}
-        limits = np.array([STOP_FREQUENCY_REL * wanted[k] if k.endswith("_hz") else STOP_SPEED_M_S for k in names])
-
-        def good_enough(intermediate_result):
-            if np.all(np.abs(intermediate_result.fun[:n_res] * scales) <= limits):
-                raise StopIteration  # scipy ends the fit with status -2 and keeps this point
-
-        # forward differences of 1 % of each bound width: the continuation's speeds are accurate to
-        # ~1e-6 m/s, so this step is well above their noise
-        sol = least_squares(fun2, x_stage2, bounds=(lo, hi), x_scale=hi - lo, diff_step=1e-2 * (hi - lo) / np.maximum(
-            np.abs(x_stage2), 1.0), max_nfev=max_nfev_nonlinear, xtol=1e-5, ftol=1e-4, callback=good_enough)
-        bar.close()
-        history.append({"start": "best linear fit" if start is None else dict(zip(free, map(float, x_stage2))),
-                        "end": dict(zip(free, map(float, sol.x))), "cost": float(sol.cost), "status": int(sol.status), "nfev": int(sol.nfev),
+        x0 = np.clip([start[k] for k in free], lo, hi) if start is not None else best.x
+        best = _nonlinear_stage(pb, targets, nonlinear, x0, max_nfev_nonlinear, nonlinear_prior_weight,
+                                checkpoint, progress)
+        history.append({"start": "best linear fit" if start is None else pb.values(x0), "end": pb.values(best.x),
+                        "cost": float(best.cost), "status": int(best.status), "nfev": int(best.nfev),
                         "stage": "nonlinear"})
-        best, n_fit = sol, n_res
-    values = dict(zip(free, map(float, best.x)))
-    fitted = bike.with_overrides(values)
-    tol = 1e-3 * (hi - lo)
-    on_bound = [k for k, x, a, b, t in zip(free, best.x, lo, hi, tol) if x - a < t or b - x < t]
+        n_fit = len(targets) + len(nonlinear)
+    return _result(pb, best, n_fit, targets, nonlinear, record_nonlinear, bounds, len(points), started, history,
+                   settings)
+
+
+def _result(pb: _Problem, best, n_fit, targets, nonlinear, record_nonlinear, bounds, n_starts, started, history,
+            settings) -> CalibrationResult:
+    values = pb.values(best.x)
+    fitted = pb.bike.with_overrides(values)
+    tol = 1e-3 * (pb.hi - pb.lo)
+    on_bound = [k for k, x, a, b, t in zip(pb.free, best.x, pb.lo, pb.hi, tol) if x - a < t or b - x < t]
     achieved = achieved_values(fitted)
     all_targets = dict(targets)
     if record_nonlinear or nonlinear:
         achieved.update(nonlinear_points(fitted))
         all_targets.update(nonlinear or PAPER_NONLINEAR_TARGETS)
-    return CalibrationResult(bike=fitted, free=free, values=values, bounds={k: bounds[k] for k in free},
+    return CalibrationResult(bike=fitted, free=pb.free, values=values, bounds={k: bounds[k] for k in pb.free},
                              targets=all_targets, achieved=achieved,
                              residual_norm=float(np.linalg.norm(best.fun[:n_fit])), on_bound=on_bound,
-                             starts=len(points), run_time_s=time.time() - started, history=history,
+                             starts=n_starts, run_time_s=time.time() - started, history=history,
                              settings=settings)
 
 

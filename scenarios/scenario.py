@@ -315,7 +315,12 @@ def _speed(ctx: _Ctx, spec: dict, sim: dict):
     if kind == "table":
         return ctx.call("speed", prof.from_table, ctx.numbers(spec, "speed", "t_s"),
                         ctx.numbers(spec, "speed", "speed_m_s"))
-    # downhill
+    return _downhill(ctx, spec, sim)
+
+
+def _downhill(ctx: _Ctx, spec: dict, sim: dict):
+    """The [speed] kind = "downhill": road, longitudinal parameters, rider actions, integrated."""
+    n = lambda key, default=None: ctx.number(spec, "speed", key, default)  # noqa: E731
     has_slope = "slope_deg" in spec
     has_road = "road_s_m" in spec or "road_slope_deg" in spec
     if has_slope == has_road:
@@ -359,16 +364,8 @@ def _speed(ctx: _Ctx, spec: dict, sim: dict):
     return ctx.call("speed", ride.profile)
 
 
-def _parse(data: Mapping, where: str, base_dir: Path | None, default_name: str, check_bike: bool) -> Scenario:
-    ctx = _Ctx(where)
-    if not isinstance(data, Mapping):
-        raise ScenarioError(f"{where}: a scenario must be a TOML table, got {type(data).__name__}")
-    for k in data:
-        if k not in _SECTIONS:
-            ctx.fail(k, None, f"unknown section; sections are {list(_SECTIONS)}")
-    head = ctx.table(data, "scenario")
-    ctx.keys(head, "scenario", {"name", "description", "reference"})
-    name = ctx.string(head, "scenario", "name", default_name)
+def _bike(ctx: _Ctx, data: Mapping, base_dir: Path | None, check_bike: bool) -> tuple[str, dict]:
+    """[bike]: (name or resolved path, overrides), loaded once to check them when `check_bike`."""
     bike_t = ctx.table(data, "bike", required=True)
     ctx.keys(bike_t, "bike", {"name", "overrides"}, {"name"})
     bike = ctx.string(bike_t, "bike", "name")
@@ -390,10 +387,11 @@ def _parse(data: Mapping, where: str, base_dir: Path | None, default_name: str, 
             load_bike(bike, overrides or None)
         except BikeParameterError as exc:
             ctx.fail("bike", "overrides", str(exc))
-    sim = ctx.table(data, "simulation")
-    ctx.keys(sim, "simulation", {"duration_s", "output_step_s", "initial"})
-    spec = ctx.table(data, "speed", required=True)
-    profile = _speed(ctx, spec, sim)
+    return bike, overrides
+
+
+def _simulation(ctx: _Ctx, sim: dict, spec: dict, profile) -> tuple[float, float, dict | None]:
+    """[simulation]: (duration_s, output_step_s, initial state or None)."""
     if "duration_s" in sim:
         duration = ctx.number(sim, "simulation", "duration_s")
     elif getattr(profile, "duration_s", 0.0) > 0:
@@ -418,16 +416,23 @@ def _parse(data: Mapping, where: str, base_dir: Path | None, default_name: str, 
             if k not in STATE_NAMES:
                 ctx.fail("simulation", f"initial.{k}", f"is not a state; states: {list(STATE_NAMES)}")
         initial = {k: float(v) for k, v in initial.items()}
+    return duration, step, initial
+
+
+def _disturbance(ctx: _Ctx, data: Mapping) -> Kicks | None:
     dist = ctx.table(data, "disturbance")
-    kicks = None
-    if dist:
-        ctx.keys(dist, "disturbance", {"kind", "std", "interval_s", "state", "seed"}, {"std"})
-        if dist.get("kind", "kicks") != "kicks":
-            ctx.fail("disturbance", "kind", f"must be 'kicks', got {dist.get('kind')!r}")
-        kicks = ctx.call("disturbance", Kicks, ctx.number(dist, "disturbance", "std"),
-                         ctx.number(dist, "disturbance", "interval_s", 0.25),
-                         ctx.string(dist, "disturbance", "state", "steer_rate_rad_s"),
-                         ctx.integer(dist, "disturbance", "seed", 0))
+    if not dist:
+        return None
+    ctx.keys(dist, "disturbance", {"kind", "std", "interval_s", "state", "seed"}, {"std"})
+    if dist.get("kind", "kicks") != "kicks":
+        ctx.fail("disturbance", "kind", f"must be 'kicks', got {dist.get('kind')!r}")
+    return ctx.call("disturbance", Kicks, ctx.number(dist, "disturbance", "std"),
+                    ctx.number(dist, "disturbance", "interval_s", 0.25),
+                    ctx.string(dist, "disturbance", "state", "steer_rate_rad_s"),
+                    ctx.integer(dist, "disturbance", "seed", 0))
+
+
+def _sensor(ctx: _Ctx, data: Mapping) -> SensorOptions:
     sens = ctx.table(data, "sensor")
     ctx.keys(sens, "sensor", {f.name for f in dataclasses.fields(SensorOptions)})
     sensor_kwargs = {}
@@ -437,7 +442,10 @@ def _parse(data: Mapping, where: str, base_dir: Path | None, default_name: str, 
     if "roughness_band_hz" in sens:
         sensor_kwargs["roughness_band_hz"] = tuple(ctx.numbers(sens, "sensor", "roughness_band_hz"))
     sensor_kwargs["seed"] = ctx.integer(sens, "sensor", "seed", 0)
-    sensor = ctx.call("sensor", SensorOptions, **sensor_kwargs)
+    return ctx.call("sensor", SensorOptions, **sensor_kwargs)
+
+
+def _analysis(ctx: _Ctx, data: Mapping) -> AnalysisOptions:
     ana = ctx.table(data, "analysis")
     ctx.keys(ana, "analysis", {"threshold_g", "band_hz", "min_duration_s", "reference_speeds_m_s"})
     ana_kwargs = {}
@@ -454,29 +462,57 @@ def _parse(data: Mapping, where: str, base_dir: Path | None, default_name: str, 
             if isinstance(refs[k], bool) or not isinstance(refs[k], (int, float)):
                 ctx.fail("analysis", f"reference_speeds_m_s.{k}", f"must be a number, got {refs[k]!r}")
         ana_kwargs["reference_speeds_m_s"] = dict(refs)
-    analysis = ctx.call("analysis", AnalysisOptions, **ana_kwargs)
+    return ctx.call("analysis", AnalysisOptions, **ana_kwargs)
+
+
+def _sweep(ctx: _Ctx, data: Mapping, spec: dict) -> tuple[tuple[float, ...], float | None, float | None]:
+    """[sweep]: (accelerations_m_s2, onset_fraction, quasi_static_duration_s) of the hysteresis study."""
     sweep_t = ctx.table(data, "sweep")
     ctx.keys(sweep_t, "sweep", {"accelerations_m_s2", "onset_fraction", "quasi_static_duration_s"})
     accs: tuple[float, ...] = ()
     onset_fraction = quasi_static_s = None
-    if sweep_t:
-        if spec.get("kind") not in ("there_and_back", "up_down", "down_up"):
-            ctx.fail("sweep", "accelerations_m_s2", "an acceleration sweep needs a there_and_back / up_down / "
-                     f"down_up [speed], got kind {spec.get('kind')!r}")
-        accs = tuple(ctx.numbers(sweep_t, "sweep", "accelerations_m_s2"))
-        for i, a in enumerate(accs):
-            if not 0 < a <= prof.MAX_ACCELERATION_M_S2:
-                ctx.fail("sweep", f"accelerations_m_s2[{i}]",
-                         f"must lie in (0, {prof.MAX_ACCELERATION_M_S2:g}] m/s^2, got {a!r}")
-        if "onset_fraction" in sweep_t:
-            onset_fraction = ctx.number(sweep_t, "sweep", "onset_fraction")
-            if not 0 < onset_fraction <= 1:
-                ctx.fail("sweep", "onset_fraction", f"must lie in (0, 1] (a fraction of the wobble cycle's "
-                         f"amplitude), got {onset_fraction!r}")
-        if "quasi_static_duration_s" in sweep_t:
-            quasi_static_s = ctx.number(sweep_t, "sweep", "quasi_static_duration_s")
-            if not 0 <= quasi_static_s <= 1e4:
-                ctx.fail("sweep", "quasi_static_duration_s", f"must lie in [0, 1e4] s, got {quasi_static_s!r}")
+    if not sweep_t:
+        return accs, onset_fraction, quasi_static_s
+    if spec.get("kind") not in ("there_and_back", "up_down", "down_up"):
+        ctx.fail("sweep", "accelerations_m_s2", "an acceleration sweep needs a there_and_back / up_down / "
+                 f"down_up [speed], got kind {spec.get('kind')!r}")
+    accs = tuple(ctx.numbers(sweep_t, "sweep", "accelerations_m_s2"))
+    for i, a in enumerate(accs):
+        if not 0 < a <= prof.MAX_ACCELERATION_M_S2:
+            ctx.fail("sweep", f"accelerations_m_s2[{i}]",
+                     f"must lie in (0, {prof.MAX_ACCELERATION_M_S2:g}] m/s^2, got {a!r}")
+    if "onset_fraction" in sweep_t:
+        onset_fraction = ctx.number(sweep_t, "sweep", "onset_fraction")
+        if not 0 < onset_fraction <= 1:
+            ctx.fail("sweep", "onset_fraction", f"must lie in (0, 1] (a fraction of the wobble cycle's "
+                     f"amplitude), got {onset_fraction!r}")
+    if "quasi_static_duration_s" in sweep_t:
+        quasi_static_s = ctx.number(sweep_t, "sweep", "quasi_static_duration_s")
+        if not 0 <= quasi_static_s <= 1e4:
+            ctx.fail("sweep", "quasi_static_duration_s", f"must lie in [0, 1e4] s, got {quasi_static_s!r}")
+    return accs, onset_fraction, quasi_static_s
+
+
+def _parse(data: Mapping, where: str, base_dir: Path | None, default_name: str, check_bike: bool) -> Scenario:
+    ctx = _Ctx(where)
+    if not isinstance(data, Mapping):
+        raise ScenarioError(f"{where}: a scenario must be a TOML table, got {type(data).__name__}")
+    for k in data:
+        if k not in _SECTIONS:
+            ctx.fail(k, None, f"unknown section; sections are {list(_SECTIONS)}")
+    head = ctx.table(data, "scenario")
+    ctx.keys(head, "scenario", {"name", "description", "reference"})
+    name = ctx.string(head, "scenario", "name", default_name)
+    bike, overrides = _bike(ctx, data, base_dir, check_bike)
+    sim = ctx.table(data, "simulation")
+    ctx.keys(sim, "simulation", {"duration_s", "output_step_s", "initial"})
+    spec = ctx.table(data, "speed", required=True)
+    profile = _speed(ctx, spec, sim)
+    duration, step, initial = _simulation(ctx, sim, spec, profile)
+    kicks = _disturbance(ctx, data)
+    sensor = _sensor(ctx, data)
+    analysis = _analysis(ctx, data)
+    accs, onset_fraction, quasi_static_s = _sweep(ctx, data, spec)
     return ctx.call("scenario", Scenario, name=name, bike=bike, profile=profile, duration_s=duration,
                     bike_overrides=overrides, initial=initial, output_step_s=step, disturbance=kicks, sensor=sensor,
                     analysis=analysis, sweep_accelerations_m_s2=accs, sweep_onset_fraction=onset_fraction,

@@ -426,8 +426,8 @@ def _sweep_locked(task, pset, ident, keys, st, n_workers, executor, dask, resume
     return SweepResult(ident, pset, keys, [known.get(k) for k in keys], stats)
 
 
-def _run_on_executor(task, todo, commit, *, executor, dask, n_workers, max_in_flight, max_restarts,
-                     max_point_attempts, stats, mp_context, preload):
+def _open_executor(task, executor, dask, n_workers, max_in_flight, mp_context, preload):
+    """(executor, dask client or None, window of points in flight, whether the pool is ours)."""
     owned_pool = executor is None and dask is None
     client = None
     if dask is not None:
@@ -443,88 +443,131 @@ def _run_on_executor(task, todo, commit, *, executor, dask, n_workers, max_in_fl
         window = max_in_flight or 2 * n_workers
     else:
         window = max_in_flight or 2 * max(1, getattr(executor, "_max_workers", os.cpu_count() or 1))
+    return executor, client, window, owned_pool
 
-    pending = deque(todo)
-    suspects: deque = deque()  # points in flight when a worker died: rerun one at a time
-    attempts: dict[str, int] = {}
-    inflight: dict[cf.Future, tuple[str, dict]] = {}
+
+def _envelope_of_failure(exc: Exception) -> dict:
+    """The record envelope of a point whose future raised (a lost executor interrupts the sweep)."""
+    if _is_dask_killed_worker(exc):
+        return {"status": ERROR, "error": {"type": WORKER_LOST, "message": f"KilledWorker: {exc}"}}
+    if _is_infrastructure_error(exc):
+        raise SweepInterrupted(f"executor lost ({type(exc).__name__}: {exc}); the finished "
+                               "points are stored, run again to resume") from exc
+    return {"status": ERROR, "error": {"type": type(exc).__name__, "message": str(exc)}}
+
+
+class _PoolRun:
+    """The points of a sweep through an executor: a window of futures in flight, each result
+    committed as it arrives. When a worker dies (the local pool breaks), what finished is kept, the
+    points that were in flight are rerun one at a time on a new pool (`suspects`), and a point that
+    kills its worker alone `max_point_attempts` times is recorded as an error."""
+
+    def __init__(self, task, todo, commit, executor, window, owned_pool, n_workers, max_restarts,
+                 max_point_attempts, stats, mp_context, preload):
+        self.task, self.commit, self.executor, self.window = task, commit, executor, window
+        self.owned_pool, self.n_workers, self.max_restarts = owned_pool, n_workers, max_restarts
+        self.max_point_attempts, self.stats, self.mp_context, self.preload = max_point_attempts, stats, mp_context, preload
+        self.pending = deque(todo)
+        self.suspects: deque = deque()  # points in flight when a worker died: rerun one at a time
+        self.attempts: dict[str, int] = {}
+        self.inflight: dict[cf.Future, tuple[str, dict]] = {}
+
+    def run(self) -> None:
+        while self.pending or self.suspects or self.inflight:
+            broken = self._submit()
+            done = cf.wait(list(self.inflight), return_when=cf.FIRST_COMPLETED)[0] if not broken else ()
+            broken = self._collect(done) or broken
+            if broken:
+                self._recover()
+
+    def _submit(self) -> bool:
+        """Fill the window (one suspect at a time); True if the pool broke before a future showed it."""
+        queue, limit = (self.suspects, 1) if self.suspects else (self.pending, self.window)
+        while queue and len(self.inflight) < limit:
+            key, point = queue.popleft()
+            try:
+                fut = self.executor.submit(execute_point, self.task, point)
+            except cf.BrokenExecutor:
+                queue.appendleft((key, point))
+                return True
+            self.inflight[fut] = (key, point)
+        return False
+
+    def _collect(self, done) -> bool:
+        """Commit the finished futures; True if one of them found the pool broken."""
+        broken = False
+        for fut in done:
+            key, point = self.inflight.pop(fut)
+            try:
+                env = fut.result()
+            except cf.BrokenExecutor:
+                broken = True
+                self.inflight[fut] = (key, point)  # sorted out by _recover
+                continue
+            except Exception as exc:  # noqa: BLE001
+                env = _envelope_of_failure(exc)
+            self.commit(key, point, env)
+        return broken
+
+    def _recover(self) -> None:
+        """After a worker died: keep what finished, queue the lost points, start a new pool."""
+        if not self.owned_pool:
+            raise SweepInterrupted("a worker process died and the executor is broken; the finished "
+                                   "points are stored, run again to resume")
+        started = getattr(self.executor, "_shimmy_started", None)
+        if started is not None and not started.value:
+            raise SweepInterrupted("the worker processes died while starting, before running any point; "
+                                   + _GUARD_HINT)
+        cf.wait(list(self.inflight))  # every other future of the broken pool completes now
+        lost = []
+        for fut, (key, point) in list(self.inflight.items()):
+            try:
+                env = fut.result()
+            except Exception:  # noqa: BLE001
+                lost.append((key, point))
+                continue
+            self.commit(key, point, env)
+        self.inflight.clear()
+        self._requeue(lost)
+        self.stats["pool_restarts"] += 1
+        if self.stats["pool_restarts"] > self.max_restarts:
+            raise SweepInterrupted(f"the worker pool broke {self.stats['pool_restarts']} times; the finished "
+                                   "points are stored, run again to resume")
+        self.executor.shutdown(wait=False, cancel_futures=True)
+        self.executor = local_pool(self.n_workers, preload=tuple(self.preload), mp_context=self.mp_context)
+
+    def _requeue(self, lost) -> None:
+        if len(lost) != 1:
+            self.suspects.extend(lost)
+            return
+        key, point = lost[0]  # it was alone on the pool: it killed its worker
+        self.attempts[key] = self.attempts.get(key, 0) + 1
+        if self.attempts[key] >= self.max_point_attempts:
+            self.commit(key, point, {"status": ERROR, "error": {
+                "type": WORKER_LOST,
+                "message": f"the worker process died while computing this point "
+                           f"({self.attempts[key]} time(s), alone on the pool)"}})
+        else:
+            self.suspects.appendleft((key, point))
+
+
+def _run_on_executor(task, todo, commit, *, executor, dask, n_workers, max_in_flight, max_restarts,
+                     max_point_attempts, stats, mp_context, preload):
+    executor, client, window, owned_pool = _open_executor(task, executor, dask, n_workers, max_in_flight,
+                                                          mp_context, preload)
+    run = _PoolRun(task, todo, commit, executor, window, owned_pool, n_workers, max_restarts, max_point_attempts,
+                   stats, mp_context, preload)
     clean_exit = False
     try:
-        while pending or suspects or inflight:
-            broken = False
-            queue, limit = (suspects, 1) if suspects else (pending, window)
-            while queue and len(inflight) < limit:
-                key, point = queue.popleft()
-                try:
-                    fut = executor.submit(execute_point, task, point)
-                except cf.BrokenExecutor:  # the pool broke before we saw it in a future
-                    queue.appendleft((key, point))
-                    broken = True
-                    break
-                inflight[fut] = (key, point)
-            done = cf.wait(list(inflight), return_when=cf.FIRST_COMPLETED)[0] if not broken else ()
-            for fut in done:
-                key, point = inflight.pop(fut)
-                try:
-                    env = fut.result()
-                except cf.BrokenExecutor:
-                    broken = True
-                    inflight[fut] = (key, point)  # sorted out below
-                    continue
-                except Exception as exc:  # noqa: BLE001
-                    if _is_dask_killed_worker(exc):
-                        env = {"status": ERROR, "error": {"type": WORKER_LOST, "message": f"KilledWorker: {exc}"}}
-                    elif _is_infrastructure_error(exc):
-                        raise SweepInterrupted(f"executor lost ({type(exc).__name__}: {exc}); the finished "
-                                               "points are stored, run again to resume") from exc
-                    else:
-                        env = {"status": ERROR, "error": {"type": type(exc).__name__, "message": str(exc)}}
-                commit(key, point, env)
-            if broken:
-                if not owned_pool:
-                    raise SweepInterrupted("a worker process died and the executor is broken; the finished "
-                                           "points are stored, run again to resume")
-                started = getattr(executor, "_shimmy_started", None)
-                if started is not None and not started.value:
-                    raise SweepInterrupted("the worker processes died while starting, before running any point; "
-                                           + _GUARD_HINT)
-                # every other future of the broken pool completes now: keep what finished
-                cf.wait(list(inflight))
-                lost = []
-                for fut, (key, point) in list(inflight.items()):
-                    try:
-                        env = fut.result()
-                    except Exception:  # noqa: BLE001
-                        lost.append((key, point))
-                        continue
-                    commit(key, point, env)
-                inflight.clear()
-                if len(lost) == 1:  # it was alone on the pool: it killed its worker
-                    key, point = lost[0]
-                    attempts[key] = attempts.get(key, 0) + 1
-                    if attempts[key] >= max_point_attempts:
-                        commit(key, point, {"status": ERROR, "error": {
-                            "type": WORKER_LOST,
-                            "message": f"the worker process died while computing this point "
-                                       f"({attempts[key]} time(s), alone on the pool)"}})
-                    else:
-                        suspects.appendleft((key, point))
-                else:
-                    suspects.extend(lost)
-                stats["pool_restarts"] += 1
-                if stats["pool_restarts"] > max_restarts:
-                    raise SweepInterrupted(f"the worker pool broke {stats['pool_restarts']} times; the finished "
-                                           "points are stored, run again to resume")
-                executor.shutdown(wait=False, cancel_futures=True)
-                executor = local_pool(n_workers, preload=tuple(preload), mp_context=mp_context)
+        run.run()
         clean_exit = True
     finally:
-        for fut in inflight:
+        for fut in run.inflight:
             fut.cancel()
         if owned_pool:
             if not clean_exit:
-                _terminate_pool(executor)
-            executor.shutdown(wait=True, cancel_futures=True)
+                _terminate_pool(run.executor)
+            run.executor.shutdown(wait=True, cancel_futures=True)
         if client is not None:
             client.close()
 

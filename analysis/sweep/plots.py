@@ -101,19 +101,15 @@ def _hopf_signature(res, name) -> tuple:
     return tuple(None if x is None else round(x, 6) for mode in ("weave", "wobble") for x in res.hopf[name][mode])
 
 
-def plot_tyre_sensitivity(res, path) -> str:
-    """Hopf curves v_H(k_beta) of weave (solid) and wobble (dashed) for every tyre variation,
-    overlaid (variations with identical Hopf points share one curve); with amplitude simulations,
-    a second panel of steady steer amplitudes."""
+_CYCLE_STYLES = (("NS_wobble_m_s", ":", "v", "$NS_{wo}$"), ("NS_weave_m_s", "-.", "^", "$NS_{we}$"),
+                 ("LPC_weave_m_s", (0, (1, 3)), "x", "$LPC_{we}$"))
+
+
+def _hopf_curves(ax, res, colours) -> tuple[list, list[str]]:
+    """Weave and wobble Hopf curves, one per group of variations with identical Hopf points, and
+    the cycle bifurcation curves; (legend handles, notes on the grouped variations)."""
     from matplotlib.lines import Line2D
 
-    has_amp = bool(res.amplitude_speeds)
-    fig, axes = new_figure(1, 2 if has_amp else 1, (13 if has_amp else 7.5, 5.6))
-    ax = axes[0, 0]
-    import matplotlib
-
-    cmap = matplotlib.colormaps["tab20" if len(res.variations) > 10 else "tab10"]
-    colours = {name: cmap(i % cmap.N) for i, name in enumerate(res.variations)}
     k = res.k_betas_Nm_rad
     groups: dict[tuple, list[str]] = {}
     for name in res.variations:
@@ -134,17 +130,49 @@ def plot_tyre_sensitivity(res, path) -> str:
             handles.append(Line2D([], [], color=colour, lw=2, label=label))
             if len(names) > 1:
                 notes.append(f"{lead} = " + ", ".join(names[1:]))
-    cycle_styles = (("NS_wobble_m_s", ":", "v", "$NS_{wo}$"), ("NS_weave_m_s", "-.", "^", "$NS_{we}$"),
-                    ("LPC_weave_m_s", (0, (1, 3)), "x", "$LPC_{we}$"))
     for name, per_k in (res.cycles or {}).items():  # cycle bifurcations differ even where Hopf points agree
-        for key, style, marker, _ in cycle_styles:
+        for key, style, marker, _ in _CYCLE_STYLES:
             vals = np.array([np.nan if not c or c.get(key) is None else c[key] for c in per_k], float)
             if np.isfinite(vals).any():
                 ax.plot(vals, k, linestyle=style, marker=marker, ms=4, color=colours[name], lw=1.0)
     handles += [Line2D([], [], color="k", ls="-", marker="o", ms=3.5, label="weave $H_{we}$"),
                 Line2D([], [], color="k", ls="--", marker="s", ms=3.5, label="wobble $H_{wo}$")]
     if res.cycles:
-        handles += [Line2D([], [], color="k", linestyle=st, marker=m, ms=4, label=lab) for _, st, m, lab in cycle_styles]
+        handles += [Line2D([], [], color="k", linestyle=st, marker=m, ms=4, label=lab)
+                    for _, st, m, lab in _CYCLE_STYLES]
+    return handles, notes
+
+
+def _amplitude_panel(ax2, res, colours) -> None:
+    """Steady steer amplitude of the amplitude simulations against k_beta."""
+    k = res.k_betas_Nm_rad
+    for name in res.variations:
+        for s_i, s in enumerate(res.amplitude_speeds):
+            amps = [((a or [None] * (s_i + 1))[s_i] or {}).get("steer_deg") for a in res.amplitude[name]]
+            vals = np.array([np.nan if x is None else x for x in amps], float)
+            ax2.plot(k, vals, "-o" if s_i == 0 else ":s", ms=3, color=colours[name],
+                     lw=2.2 if name == "nominal" else 1.2,
+                     label=f"{name}, v = {s:g} m/s" if len(res.amplitude_speeds) > 1 else name)
+    ax2.set_xlabel(r"torsional stiffness $k_\beta$ (N m/rad)")
+    ax2.set_ylabel("steady steer amplitude (deg)")
+    speeds = ", ".join(f"{s:g}" for s in res.amplitude_speeds)
+    ax2.set_title(f"time simulation at v = {speeds} m/s: steer amplitude (saturations act here)", fontsize=9)
+    ax2.legend(fontsize=6.5, ncol=2, framealpha=0.85)
+    ax2.grid(alpha=0.3)
+
+
+def plot_tyre_sensitivity(res, path) -> str:
+    """Hopf curves v_H(k_beta) of weave (solid) and wobble (dashed) for every tyre variation,
+    overlaid (variations with identical Hopf points share one curve); with amplitude simulations,
+    a second panel of steady steer amplitudes."""
+    import matplotlib
+
+    has_amp = bool(res.amplitude_speeds)
+    fig, axes = new_figure(1, 2 if has_amp else 1, (13 if has_amp else 7.5, 5.6))
+    ax = axes[0, 0]
+    cmap = matplotlib.colormaps["tab20" if len(res.variations) > 10 else "tab10"]
+    colours = {name: cmap(i % cmap.N) for i, name in enumerate(res.variations)}
+    handles, notes = _hopf_curves(ax, res, colours)
     ax.set_xlabel("Hopf speed $v_H$ (m/s)")
     ax.set_ylabel(r"torsional stiffness $k_\beta$ (N m/rad)")
     ax.set_title("Hopf curves of straight running (lowest Hopf speed of each mode)", fontsize=9)
@@ -156,20 +184,7 @@ def plot_tyre_sensitivity(res, path) -> str:
         ax.text(0.0, -0.13, "same Hopf points (same small-angle slopes): " + "; ".join(notes), fontsize=6.5,
                 transform=ax.transAxes, va="top", wrap=True)
     if has_amp:
-        ax2 = axes[0, 1]
-        for name in res.variations:
-            for s_i, s in enumerate(res.amplitude_speeds):
-                amps = [((a or [None] * (s_i + 1))[s_i] or {}).get("steer_deg") for a in res.amplitude[name]]
-                vals = np.array([np.nan if x is None else x for x in amps], float)
-                ax2.plot(k, vals, "-o" if s_i == 0 else ":s", ms=3, color=colours[name],
-                         lw=2.2 if name == "nominal" else 1.2,
-                         label=f"{name}, v = {s:g} m/s" if len(res.amplitude_speeds) > 1 else name)
-        ax2.set_xlabel(r"torsional stiffness $k_\beta$ (N m/rad)")
-        ax2.set_ylabel("steady steer amplitude (deg)")
-        speeds = ", ".join(f"{s:g}" for s in res.amplitude_speeds)
-        ax2.set_title(f"time simulation at v = {speeds} m/s: steer amplitude (saturations act here)", fontsize=9)
-        ax2.legend(fontsize=6.5, ncol=2, framealpha=0.85)
-        ax2.grid(alpha=0.3)
+        _amplitude_panel(axes[0, 1], res, colours)
     ax.grid(alpha=0.3)
     fig.suptitle(f"{res.bike}: tyre sensitivity (Tomiati 2018, section 3.3)", fontsize=10)
     return _save(fig, path)

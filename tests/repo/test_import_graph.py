@@ -111,10 +111,10 @@ def _imports_argparse(path: Path) -> bool:
 
 
 def test_the_graph_sees_function_local_imports():
-    """The reader itself: a function-local import is an edge (analysis.report imports bikes.reduced
-    inside build_report only)."""
+    """The reader itself: a function-local import is an edge (analysis.report.build imports
+    bikes.reduced inside build_report only)."""
     g = _graph()
-    assert "bikes.reduced" in g["analysis.report"]
+    assert "bikes.reduced" in g["analysis.report.build"]
     assert len(g) > 60 and all(any(n == p or n.startswith(p + ".") for p in PACKAGES) for n in g)
 
 
