@@ -20,28 +20,26 @@ from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from analysis.stability import REDUCED_ANGLES, WEAVE, WOBBLE, hopf_points, modes
-from bikes._io import atomic_write_text
+from analysis.json_data import write_json
+from analysis.paper import linear_targets, nonlinear_targets
 from bikes.parameters import Bike
 from bikes.reduced import ReducedBicycle
 
-# Tomiati, Colombo, Magnani (2018), all at k_beta = 4784.2 N m/rad (section 3).
-PAPER_TARGETS = {
-    "H_wobble_m_s": 13.23,  # wobble becomes unstable as v rises (section 3.2)
-    "H_weave_m_s": 14.21,  # weave becomes stable as v rises
-    "wobble_frequency_hz": 7.75,  # section 3.1, Figure 6 (7.77 Hz at 15 m/s)
-    "weave_frequency_13_5_hz": 0.91,  # section 3.1, Figure 5
-}
-
+# Tomiati, Colombo, Magnani (2018), all at k_beta = 4784.2 N m/rad (section 3), from the package's table
+# of the paper's numbers: the Hopf speeds of wobble (unstable above) and weave (stable above), the wobble
+# frequency of Figure 6 and the weave frequency of Figure 5.
+PAPER_TARGETS = linear_targets()
 # Nonlinear targets (section 3.2, from the continuation of the cycles born at the two Hopf points).
-PAPER_NONLINEAR_TARGETS = {"NS_wobble_m_s": 14.23, "NS_weave_m_s": 14.11, "LPC_weave_m_s": 13.13}
+PAPER_NONLINEAR_TARGETS = nonlinear_targets()
 _NONLINEAR_SCALE_M_S = 0.02
 
 # Plausible bounds: (lower, upper, reason). Paths as in Bike.with_overrides.
 PLAUSIBLE_BOUNDS = {
     "rider_arms.mass_kg": (0.93, 3.74, "between the rider's hands alone and hands + forearms (docs/racing-hands-on.md, "
                                        "Yeadon model of rider Jason, Moore 2012)"),
-    "rider_arms.steer_damping_Nms_rad": (0.2, 8.0, "passive hands-on arm damping about the steer axis: order 1 N m s/rad "
-                                                   "(relaxed grip) to several (firm grip); Tomiati 2018 section 4 treats "
+    "rider_arms.steer_damping_Nms_rad": (0.2, 8.0, "passive hands-on arm damping about the steer axis: order 1 "
+                                                   "N m s/rad (relaxed grip) to several (firm grip); Tomiati 2018 "
+                                                   "section 4 treats "
                                                    "a firm grip as extra steering damping"),
     "rider_arms.steer_stiffness_Nm_rad": (0.0, 40.0, "passive arm stiffness about the steer axis, small against the "
                                                      "trail-induced steer stiffness at speed"),
@@ -54,7 +52,8 @@ PLAUSIBLE_BOUNDS = {
                                               "~0.1 of the ~23 Hz twist mode"),
     # The rider's posture (trunk 55 deg from vertical, hands on the hoods) is an assumption: a trunk
     # angle of 45-65 deg moves the rider's centre of mass by a few cm and the inertias by ~15 %.
-    "rear_frame.com_x_m": (0.38, 0.45, "rider posture: trunk angle 45-65 deg (docs/racing-hands-on.md, measured 0.4155)"),
+    "rear_frame.com_x_m": (0.38, 0.45, "rider posture: trunk angle 45-65 deg (docs/racing-hands-on.md, "
+                                       "measured 0.4155)"),
     "rear_frame.com_z_m": (-1.06, -0.97, "rider posture: trunk angle 45-65 deg (measured -1.014)"),
     "rear_frame.inertia_xx_kg_m2": (7.6, 10.3, "rider posture +-15 % of the Yeadon value 8.912"),
     "rear_frame.inertia_zz_kg_m2": (3.7, 5.0, "rider posture +-15 % of the Yeadon value 4.373"),
@@ -263,7 +262,7 @@ def _nonlinear_stage(pb: _Problem, targets: dict, nonlinear: dict, x0, max_nfev:
         bar.update(1)
         bar.set_postfix_str(f"cost {min(cost, best_seen['cost']):.3g}")
         if checkpoint is not None and cost < best_seen["cost"]:  # a long fit can be stopped without loss
-            atomic_write_text(Path(checkpoint), json.dumps({"cost": cost, "values": pb.values(z)}))
+            write_json(checkpoint, {"cost": cost, "values": pb.values(z)}, indent=None)
         best_seen["cost"] = min(best_seen["cost"], cost)
         return r
 
@@ -413,7 +412,7 @@ def write_calibration(result: CalibrationResult, out_toml: str | Path) -> Path:
                    "description": f"{result.bike.description}; calibrated to Tomiati 2018 ({when})"})
     bike.save(out_toml)
     record = out_toml.with_suffix(".calibration.json")
-    atomic_write_text(record, json.dumps(result.to_dict(), indent=1, default=float))
+    write_json(record, result.to_dict(), indent=1)
     return record
 
 

@@ -16,15 +16,10 @@ def new_figure(rows: int, cols: int, size, sharex: bool = False):
 
 
 def save_png(fig, path, dpi: int = 110) -> Path:
-    """Write a figure as PNG atomically."""
-    import io
+    """Write a figure as PNG atomically (`bikes.atomic_files.write_png`)."""
+    from bikes.atomic_files import write_png
 
-    from bikes._io import atomic_write_bytes
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    atomic_write_bytes(Path(path), buf.getvalue())
-    return Path(path)
+    return write_png(fig, path, dpi=dpi)
 
 
 def plot_simulation(result, path, title: str = "", t_window_s: float = 3.0) -> Path:

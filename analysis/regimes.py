@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from analysis.spectrum import amplitude_spectrum, band_amplitude, band_mask, harmonics_hz, peak_to_peak_amplitude
+from bikes.status import COMPLETED, FELL
 
 STABLE, WEAVE, WOBBLE, BOTH, DIVERGING = "stable", "weave", "wobble", "weave+wobble", "diverging"
 
@@ -74,9 +75,9 @@ def phase_lead_deg(t_s: np.ndarray, leading: np.ndarray, lagging: np.ndarray, fr
 def classify(result, thresholds: RegimeThresholds | None = None) -> Regime:
     """Regime of a `SimulationResult` from its last `steady_fraction` of time."""
     th = thresholds or RegimeThresholds()
-    if result.status == "fell":
+    if result.status == FELL:
         return Regime(DIVERGING, (), None, None, message=result.message)
-    if result.status != "completed":
+    if result.status != COMPLETED:
         return Regime(DIVERGING, (), None, None, message=f"solver failed: {result.message}")
     t = result.t_s
     t_from = t[-1] - th.steady_fraction * (t[-1] - t[0])

@@ -101,7 +101,8 @@ class Road:
     def __repr__(self) -> str:
         if self.is_constant:
             return f"Road(slope {self.slope_deg[0]:g} deg)"
-        return f"Road({self.s_m.size} points over {self.s_m[-1]:g} m, {self.slope_deg.min():g}..{self.slope_deg.max():g} deg)"
+        return (f"Road({self.s_m.size} points over {self.s_m[-1]:g} m, "
+                f"{self.slope_deg.min():g}..{self.slope_deg.max():g} deg)")
 
 
 # ---- rider actions ---------------------------------------------------------------------------------

@@ -67,7 +67,8 @@ class PiecewiseLinear:
         t = np.asarray(t_s, float).ravel()
         v = np.asarray(speed_m_s, float).ravel()
         if t.size < 1 or t.size != v.size:
-            raise ValueError(f"speed table: t_s and speed_m_s must have the same length >= 1, got {t.size} and {v.size}")
+            raise ValueError(f"speed table: t_s and speed_m_s must have the same length >= 1, "
+                             f"got {t.size} and {v.size}")
         if not np.all(np.isfinite(t)) or t[0] < 0:
             raise ValueError(f"speed table: t_s must be finite times >= 0 s, got {t.tolist()}")
         if t.size > 1 and np.any(np.diff(t) <= 0):
@@ -111,7 +112,8 @@ class PiecewiseLinear:
         return {"kind": "table", "label": self.label, "t_s": self.t_s.tolist(), "speed_m_s": self.v_m_s.tolist()}
 
     def __repr__(self) -> str:
-        return f"PiecewiseLinear({self.label}: {self.t_s.size} knots, {self.v_m_s.min():.3g}..{self.v_m_s.max():.3g} m/s)"
+        return (f"PiecewiseLinear({self.label}: {self.t_s.size} knots, "
+                f"{self.v_m_s.min():.3g}..{self.v_m_s.max():.3g} m/s)")
 
 
 class TabulatedProfile:

@@ -151,7 +151,8 @@ class Scenario:
         prof.check_number(self.duration_s, "duration_s", 0.0, 1e5, low_open=True, unit="s")
         prof.check_number(self.output_step_s, "output_step_s", 1e-4, min(0.05, self.duration_s), unit="s")
         if not (hasattr(self.profile, "speed_m_s") and hasattr(self.profile, "acceleration_m_s2")):
-            raise ValueError(f"profile must be a speed profile (speed_m_s(t), acceleration_m_s2(t)), got {self.profile!r}")
+            raise ValueError("profile must be a speed profile (speed_m_s(t), acceleration_m_s2(t)), "
+                             f"got {self.profile!r}")
 
     # -- building blocks ---------------------------------------------------------------------------
     def load_bike(self):
@@ -401,7 +402,8 @@ def _simulation(ctx: _Ctx, sim: dict, spec: dict, profile) -> tuple[float, float
     if not (math.isfinite(duration) and 0 < duration <= 1e5):
         ctx.fail("simulation", "duration_s", f"must be a finite time in (0, 1e5] s, got {duration!r}")
     if spec.get("kind") == "downhill" and duration > profile.duration_s + 1e-9:
-        ctx.fail("simulation", "duration_s", f"must not exceed the downhill ride's duration_s = {profile.duration_s:g} s")
+        ctx.fail("simulation", "duration_s",
+                 f"must not exceed the downhill ride's duration_s = {profile.duration_s:g} s")
     step = ctx.number(sim, "simulation", "output_step_s", 0.002)
     if not (1e-4 <= step <= min(0.05, duration)):
         ctx.fail("simulation", "output_step_s", f"must lie in [1e-4, {min(0.05, duration):g}] s, got {step!r}")

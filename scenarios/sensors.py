@@ -191,7 +191,8 @@ def imu_signals(result, options: SensorOptions | None = None, model_sensor=None,
         z = model_sensor.z_m if opts.z_m is None else opts.z_m
         true_acc = shifted_lateral_acceleration_g(result, x - model_sensor.x_m, z - model_sensor.z_m, g)
         position = (f"IMU on the rear frame at x = {x:.3f} m, height {-z:.3f} m (shifted by rigid-body "
-                    f"kinematics from the model's sensor at x = {model_sensor.x_m:.3f} m, height {-model_sensor.z_m:.3f} m)")
+                    f"kinematics from the model's sensor at x = {model_sensor.x_m:.3f} m, "
+                    f"height {-model_sensor.z_m:.3f} m)")
     else:
         true_acc = np.asarray(result.lateral_acceleration_g, float).copy()
     n = t.size
@@ -199,8 +200,9 @@ def imu_signals(result, options: SensorOptions | None = None, model_sensor=None,
     lat = true_acc + white_noise(n, opts.noise_lateral_g, opts.seed, NOISE)
     if opts.roughness_rms_g > 0:
         lat = lat + band_limited_noise(n, dt, opts.roughness_rms_g, opts.roughness_band_hz, opts.seed, ROUGHNESS)
-    roll = np.degrees(np.asarray(result.roll_rate_rad_s, float)) + white_noise(n, opts.noise_gyro_deg_s, opts.seed, ROLL_NOISE)
-    yaw = np.degrees(np.asarray(result.yaw_rate_rad_s, float)) + white_noise(n, opts.noise_gyro_deg_s, opts.seed, YAW_NOISE)
+    gyro = opts.noise_gyro_deg_s
+    roll = np.degrees(np.asarray(result.roll_rate_rad_s, float)) + white_noise(n, gyro, opts.seed, ROLL_NOISE)
+    yaw = np.degrees(np.asarray(result.yaw_rate_rad_s, float)) + white_noise(n, gyro, opts.seed, YAW_NOISE)
     return ImuSignals(t_s=t, speed_m_s=np.asarray(result.speed_m_s, float), lateral_acceleration_g=lat,
                       roll_rate_deg_s=roll, yaw_rate_deg_s=yaw, true_lateral_acceleration_g=true_acc,
                       position=position, options=opts)

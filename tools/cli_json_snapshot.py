@@ -76,9 +76,25 @@ def _rooted(obj):
     return obj.replace(ROOT, "{root}") if isinstance(obj, str) else obj
 
 
+def _check_checkout(env) -> None:
+    """Every package of this checkout imports from it (an installed copy elsewhere must not stand in
+    for a module missing here)."""
+    code = ("import importlib, pkgutil, sys\n"
+            "for pkg in ('tyres', 'bikes', 'scenarios', 'analysis'):\n"
+            "    m = importlib.import_module(pkg)\n"
+            "    for info in pkgutil.walk_packages(m.__path__, pkg + '.'):\n"
+            "        f = importlib.util.find_spec(info.name).origin or ''\n"
+            "        if not f.startswith(sys.argv[1]): print(info.name, f)\n")
+    r = subprocess.run([sys.executable, "-c", code, ROOT], capture_output=True, text=True, env=env)
+    if r.returncode or r.stdout.strip():
+        raise SystemExit(f"modules not from {ROOT}:\n{r.stdout}{r.stderr}")
+
+
 def run(out_dir: Path, only: list[str] | None = None) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ)
+    env["PYTHONPATH"] = ROOT + os.pathsep + env.get("PYTHONPATH", "")
+    _check_checkout(env)
     failures = 0
     with tempfile.TemporaryDirectory() as tmp:
         for name, argv in COMMANDS.items():

@@ -2,14 +2,12 @@
 `analysis.bifurcation` and the model export of `analysis.export`."""
 from __future__ import annotations
 
-import json
-import math
-
 import numpy as np
 
 from analysis.cli.errors import UsageError
 from analysis.cli.options import add_command, bike_from_args, bike_parent
 from analysis.cli.ranges import parse_interval
+from analysis.json_data import dumps
 
 __all__ = ["add_cli", "cmd_bifurcation", "cmd_bifurcation2", "cmd_damping", "cmd_export"]
 
@@ -18,21 +16,14 @@ def _speeds(text: str) -> tuple[float, float]:
     return parse_interval(text, "--speeds", low=0.0, low_open=True, unit="m/s")
 
 
-def _clean(obj):
-    """JSON-safe: numpy scalars to floats, non-finite numbers to null."""
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    return obj
+def _plot_and_json(out: dict, diagram, args) -> bool:
+    """Save the figure and its data beside --plot (their paths in `out`); with --json print `out`
+    and return True (nothing else to print)."""
+    if args.plot:
+        out["files"] = {k: str(v) for k, v in diagram.save(args.plot).items()}
+    if args.json:
+        print(dumps(out))
+    return bool(args.json)
 
 
 def _model(args):
@@ -81,16 +72,14 @@ def cmd_bifurcation(args) -> int:
     d = one_parameter_diagram(model, speeds, progress=not args.json and not args.quiet,
                               ntst=args.ntst)
     out = _points_json(d)
-    if args.plot:
-        out["files"] = {k: str(v) for k, v in d.save(args.plot).items()}
-    if args.json:
-        print(json.dumps(_clean(out)))
+    if _plot_and_json(out, d, args):
         return 0
     print(f"bike {d.bike!r}, k_beta = {d.k_beta:g} N m/rad, c_delta = {d.c_delta:g} N m s/rad, "
           f"v = {speeds[0]:g}..{speeds[1]:g} m/s ({d.seconds:.1f} s)")
     for p in d.points:
         extra = f"  l1 = {p.info['lyapunov']:.3e} ({p.info['criticality']})" if p.type == "H" else ""
-        print(f"  {p.name:8s} {p.type:4s} {p.branch:8s} v = {p.speed_m_s:10.6f} m/s  f = {p.frequency_hz:6.3f} Hz{extra}")
+        print(f"  {p.name:8s} {p.type:4s} {p.branch:8s} v = {p.speed_m_s:10.6f} m/s  "
+              f"f = {p.frequency_hz:6.3f} Hz{extra}")
     for r in out["regimes"]:
         print(f"  {r['from_m_s']:8.4f} .. {r['to_m_s']:8.4f} m/s: region {r['region']} ({r['description']})")
     if args.plot:
@@ -117,7 +106,8 @@ def cmd_bifurcation2(args) -> int:
                               progress_bar=not args.json and not args.quiet)
     out = {"bike": d.bike, "c_delta_Nms_rad": d.c_delta, "speed_range_m_s": list(speeds),
            "k_beta_range_Nm_rad": list(ks), "seconds": d.seconds,
-           "points": [{"type": "HH", "branch": "weave+wobble", "speed_m_s": h["speed_m_s"], "k_beta_Nm_rad": h["k_beta"],
+           "points": [{"type": "HH", "branch": "weave+wobble", "speed_m_s": h["speed_m_s"],
+                       "k_beta_Nm_rad": h["k_beta"],
                        "frequencies_hz": h["frequencies_hz"]} for h in d.hh_points],
            "curves": [{"name": c["name"], "type": c.get("type", "H"), "branch": c.get("branch", c.get("label")),
                        "points": len(c["k_beta"]),
@@ -125,10 +115,7 @@ def cmd_bifurcation2(args) -> int:
                        "speed_range_m_s": [float(np.min(c["speed_m_s"])), float(np.max(c["speed_m_s"]))]}
                       for c in d.hopf_curves + d.cycle_curves],
            "regions": (d.regions["legend"] if d.regions is not None else None)}
-    if args.plot:
-        out["files"] = {k: str(v) for k, v in d.save(args.plot).items()}
-    if args.json:
-        print(json.dumps(_clean(out)))
+    if _plot_and_json(out, d, args):
         return 0
     print(f"bike {d.bike!r}, c_delta = {d.c_delta:g} N m s/rad ({d.seconds:.0f} s)")
     for h in out["points"]:
@@ -153,10 +140,7 @@ def cmd_damping(args) -> int:
                          progress_bar=not args.json and not args.quiet)
     out = md.to_dict()
     out.pop("hopf_curves_v_c")
-    if args.plot:
-        out["files"] = {k: str(v) for k, v in md.save(args.plot).items()}
-    if args.json:
-        print(json.dumps(_clean(out)))
+    if _plot_and_json(out, md, args):
         return 0
     print(f"bike {md.bike!r}: minimum steering damping c_delta that removes wobble for v in "
           f"{speeds[0]:g}..{speeds[1]:g} m/s")

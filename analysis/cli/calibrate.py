@@ -6,6 +6,7 @@ from pathlib import Path
 
 from analysis.cli.errors import UsageError
 from analysis.cli.options import add_command, bike_from_args, bike_parent
+from analysis.json_data import dumps
 
 
 def add_cli(subparsers) -> None:
@@ -88,7 +89,7 @@ def _cmd_calibrate(args) -> int:
             result.settings["start_from"] = str(args.start)
     record = write_calibration(result, args.out)
     if args.json:
-        print(json.dumps(result.to_dict(), default=float))
+        print(dumps(result))
         return 0
     _print(result, free, args.out, record)
     return 0

@@ -1,13 +1,13 @@
 """`shimmy compare`: the cross-check of the Exudyn multibody model against the reduced ODE."""
 from __future__ import annotations
 
-import json
 import math
 import sys
 
 from analysis.cli.errors import UsageError
 from analysis.cli.options import NORMAL_LOAD_HELP, add_command, bike_from_args, bike_parent
 from analysis.cli.ranges import parse_list, parse_range
+from analysis.json_data import dumps
 
 PARTS = ("linear", "cycles", "onset")
 
@@ -61,7 +61,7 @@ def _cmd_compare(args) -> int:
     cmp = compare_models(bike, speeds=tuple(speeds), duration_s=args.duration, normal_load=args.normal_load,
                          ramp=ramp, parts=parts, isolate=not args.no_isolate, progress=progress)
     if args.json:
-        print(json.dumps(cmp.to_dict()))
+        print(dumps(cmp))
         return 0
     v = cmp.verdicts
     print(f"bike {bike.name!r}: reduced-order ODE vs Exudyn multibody (tyre contact, {args.normal_load} loads); "

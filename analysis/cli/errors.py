@@ -26,6 +26,20 @@ class UsageError(ValueError):
         super().__init__(f"{field}: {problem}" + (f"; {allowed}" if allowed else ""))
 
 
+def usage_from(field: str, message: str, allowed: str = "") -> UsageError:
+    """A UsageError for `field` from a study's or a file's own message, split into what is wrong and
+    what is allowed where the message says both ("..; allowed .." or ".. must .."); else `allowed`."""
+    text = one_line(message)
+    if "; " in text:
+        problem, allowed = text.split("; ", 1)
+    elif " must " in text:
+        problem, rest = text.split(" must ", 1)
+        allowed = "must " + rest
+    else:
+        problem = text
+    return UsageError(field, problem, allowed)
+
+
 def one_line(text: str) -> str:
     """`text` with its line breaks folded into '; ' (a message must stay one stderr line)."""
     return "; ".join(part.strip() for part in str(text).strip().splitlines() if part.strip())

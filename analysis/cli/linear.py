@@ -1,17 +1,12 @@
 """`shimmy eig` and `shimmy hopf`: straight running, linearised."""
 from __future__ import annotations
 
-import json
-
 import numpy as np
 
 from analysis.cli.errors import UsageError
 from analysis.cli.options import add_command, bike_from_args, bike_parent
 from analysis.cli.ranges import parse_range
-
-
-def _complex_list(values) -> list[dict]:
-    return [{"re": float(z.real), "im": float(z.imag)} for z in values]
+from analysis.json_data import dumps
 
 
 def eigen_table(bike, speeds: np.ndarray, rigid: bool) -> dict:
@@ -42,8 +37,7 @@ def cmd_eig(args) -> int:
     table = eigen_table(bike, speeds, args.rigid)
     eig, crit = table["eigenvalues"], table["critical_speeds_m_s"]
     if args.json:
-        print(json.dumps({"speeds_m_s": speeds.tolist(), "eigenvalues": [_complex_list(e) for e in eig],
-                          "critical_speeds_m_s": crit}))
+        print(dumps({"speeds_m_s": speeds, "eigenvalues": eig, "critical_speeds_m_s": crit}))
         return 0
     print(f"bike {bike.name!r} ({'rigid Whipple limit' if args.rigid else '12-state tyre model'})")
     for v, e, lab in zip(speeds, eig, table["labels"]):
@@ -62,7 +56,7 @@ def cmd_hopf(args) -> int:
     model = ReducedBicycle(bike_from_args(args))
     points = hopf_points(model.straight_running_jacobian, speeds, REDUCED_ANGLES)
     if args.json:
-        print(json.dumps({"hopf": [p.to_dict() for p in points]}))
+        print(dumps({"hopf": points}))
         return 0
     print(f"Hopf points of straight running, bike {model.bike.name!r}, k_beta = {model.k_beta_Nm_rad:g} N m/rad, "
           f"c_delta = {model.c_delta_Nms_rad:g} N m s/rad:")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from analysis.cli.errors import UsageError
+from analysis.cli.errors import UsageError, usage_from
 
 DEFAULT_BIKE = "racing-hands-on"
 NORMAL_LOAD_HELP = ("multibody tyre normal loads: compliant (radial tyre springs, the default), constraint "
@@ -80,7 +80,7 @@ def bike_from_args(args):
     try:
         bike = load_bike(args.bike)
     except BikeParameterError as exc:
-        raise UsageError("--bike", str(exc)) from None
+        raise usage_from("--bike", str(exc), "a shipped bike name or the path of a bike TOML file") from None
     if not overrides:
         return bike
     try:
@@ -88,7 +88,19 @@ def bike_from_args(args):
     except BikeParameterError as exc:
         given = [o for o, key in (("--set", "set"), ("--k-beta", "k_beta"), ("--c-delta", "c_delta"))
                  if getattr(args, key, None)]
-        raise UsageError("/".join(given) or "--set", str(exc)) from None
+        raise usage_from("/".join(given) or "--set", str(exc),
+                         "a known parameter path and a value in its range") from None
+
+
+def scenario_from(field: str, name: str):
+    """The scenario `name` (shipped name or TOML path); an error names `field` and the rule broken."""
+    from scenarios.scenario import ScenarioError, load_scenario
+
+    try:
+        return load_scenario(name)
+    except ScenarioError as exc:
+        raise usage_from(field, str(exc),
+                         "a shipped scenario (shimmy scenario list) or the path of a TOML file") from None
 
 
 def positive(field: str, value: float, unit: str = "") -> float:

@@ -61,7 +61,8 @@ def check_values(values, field: str, *, low=None, high=None, low_open=False, hig
         bad = ((low is not None and (v <= low if low_open else v < low))
                or (high is not None and (v >= high if high_open else v > high)))
         if bad:
-            raise UsageError(field, f"got {v:g}", "every value must be " + _describe(low, high, low_open, high_open, unit))
+            raise UsageError(field, f"got {v:g}",
+                             "every value must be " + _describe(low, high, low_open, high_open, unit))
     return list(values)
 
 

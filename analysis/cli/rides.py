@@ -2,14 +2,12 @@
 disappearance speed against the ramp acceleration)."""
 from __future__ import annotations
 
-import json
 import math
 
-import numpy as np
-
 from analysis.cli.errors import UsageError
-from analysis.cli.options import add_command, bike_parent, parse_overrides
+from analysis.cli.options import add_command, bike_from_args, bike_parent, parse_overrides, scenario_from
 from analysis.cli.ranges import parse_list
+from analysis.json_data import dumps
 
 MODELS = ("reduced", "multibody")
 
@@ -30,29 +28,16 @@ def _cmd_ride(args) -> int:
     if args.model not in MODELS:
         raise UsageError("--model", f"got {args.model!r}", "one of reduced, multibody")
     _in("--threshold", args.threshold, 0.0, 100.0, unit="g")
-    ride = run_scenario(args.scenario, model_kind=args.model, threshold_g=args.threshold)
+    ride = run_scenario(scenario_from("SCENARIO", args.scenario), model_kind=args.model, threshold_g=args.threshold)
     if args.plot:
         plot_ride(ride, args.plot)
     if args.json:
-        print(json.dumps(ride.to_dict()))
+        print(dumps(ride))
         return 0
     print(ride.summary())
     if args.plot:
         print(f"  plot written to {args.plot}")
     return 0
-
-
-def _finite(obj):
-    """JSON-safe copy: non-finite floats become None."""
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
 
 
 def _hysteresis_options(args) -> dict:
@@ -97,6 +82,10 @@ def _cmd_hysteresis(args) -> int:
 
     kwargs = _hysteresis_options(args)
     overrides = parse_overrides(args.set, k_beta=args.k_beta)
+    if args.bike is not None:
+        bike_from_args(args)  # --bike, --set and --k-beta checked before the ramps start
+    if args.scenario is not None:
+        scenario_from("--scenario", args.scenario)
     scenario = args.scenario
     if scenario is None:
         # the bike's shipped sweep (its ramp speeds and settling suit its attractors), if there is one
@@ -108,7 +97,7 @@ def _cmd_hysteresis(args) -> int:
     if args.plot:
         plot_hysteresis(result, args.plot)
     if args.json:
-        print(json.dumps(_finite(result.to_dict())))
+        print(dumps(result))
     else:
         _print_hysteresis(result, args.plot)
     return 0
@@ -132,12 +121,16 @@ def add_cli(subparsers) -> None:
     p = add_command(subparsers, "hysteresis", "wobble onset / disappearance speed against the ramp acceleration",
                     parents=[bike])
     p.add_argument("--scenario", help="a sweep scenario (there_and_back speed) to take the setup from")
-    p.add_argument("--accelerations", metavar="A1,A2,...", help="ramp accelerations in m/s^2 (default 0.05,0.1,0.2,0.5,1)")
-    p.add_argument("--speeds", metavar="START,TURN", help="ramp from START to TURN and back (default: around the wobble Hopf)")
+    p.add_argument("--accelerations", metavar="A1,A2,...",
+                   help="ramp accelerations in m/s^2 (default 0.05,0.1,0.2,0.5,1)")
+    p.add_argument("--speeds", metavar="START,TURN",
+                   help="ramp from START to TURN and back (default: around the wobble Hopf)")
     p.add_argument("--hold", type=float, help="hold at the turn speed, s (default 5)")
-    p.add_argument("--threshold", type=float, help=f"envelope threshold in g (default: the scenario's, or {STUDY_THRESHOLD_G:g})")
+    p.add_argument("--threshold", type=float,
+                   help=f"envelope threshold in g (default: the scenario's, or {STUDY_THRESHOLD_G:g})")
     p.add_argument("--onset-fraction", type=float, metavar="F",
-                   help="relative criterion: wobble while the envelope >= F x the wobble cycle's amplitude (continuation)")
+                   help="relative criterion: wobble while the envelope >= F x the wobble cycle's amplitude "
+                        "(continuation)")
     p.add_argument("--quasi-static", type=float, metavar="SECONDS",
                    help="constant-speed check across the slowest loop from both sides, SECONDS per run (0: off)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

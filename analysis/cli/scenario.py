@@ -1,14 +1,14 @@
 """`shimmy scenario list` and `shimmy scenario run NAME [--model reduced|multibody] [--out DIR] [--json]`."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from analysis.cli.errors import UsageError
-from analysis.cli.options import add_command
-from bikes._io import atomic_write_bytes, atomic_write_text
+from analysis.cli.options import add_command, scenario_from
+from analysis.json_data import dumps, write_json
+from bikes.atomic_files import write_npz
 
 MODELS = ("reduced", "multibody")
 
@@ -28,18 +28,13 @@ def _summary(ride) -> dict:
 
 def _write_outputs(ride, out: Path) -> list[str]:
     """Time series (NPZ), the Figure 9 analogue (spectrogram and speed) and the summary JSON."""
-    import io
-
     from analysis.rides import plot_ride
 
-    out.mkdir(parents=True, exist_ok=True)
     sim, sig = ride.simulation, ride.signals
-    buf = io.BytesIO()
-    np.savez(buf, t_s=sim.t_s, **{k: np.asarray(v) for k, v in sim.outputs.items()},
-             imu_lateral_acceleration_g=sig.lateral_acceleration_g)
-    atomic_write_bytes(out / "timeseries.npz", buf.getvalue())
+    write_npz(out / "timeseries.npz", t_s=sim.t_s, **{k: np.asarray(v) for k, v in sim.outputs.items()},
+              imu_lateral_acceleration_g=sig.lateral_acceleration_g)
     plot_ride(ride, out / "ride.png", title=f"{ride.scenario.name} ({ride.model_kind})")
-    atomic_write_text(out / "summary.json", json.dumps(_summary(ride), indent=1, default=float))
+    write_json(out / "summary.json", _summary(ride), indent=1)
     return ["timeseries.npz", "ride.png", "summary.json"]
 
 
@@ -57,10 +52,10 @@ def _cmd_run(args) -> int:
 
     if args.model not in MODELS:
         raise UsageError("--model", f"got {args.model!r}", "one of reduced, multibody")
-    ride = run_scenario(args.name, model_kind=args.model)
+    ride = run_scenario(scenario_from("NAME", args.name), model_kind=args.model)
     files = _write_outputs(ride, Path(args.out)) if args.out else []
     if args.json:
-        print(json.dumps(_summary(ride), default=float))
+        print(dumps(_summary(ride)))
         return 0
     print(ride.summary())
     if files:

@@ -1,10 +1,9 @@
 """`shimmy simulate`: one run at constant speed, reduced or multibody, and its regime."""
 from __future__ import annotations
 
-import json
-
 from analysis.cli.errors import UsageError
 from analysis.cli.options import NORMAL_LOAD_HELP, add_command, bike_from_args, bike_parent, positive
+from analysis.json_data import dumps
 
 
 def _model(args, bike):
@@ -57,7 +56,7 @@ def cmd_simulate(args) -> int:
 
         plot_simulation(res, args.plot, title=f"{bike.name}, v = {args.speed:g} m/s ({reg.regime})")
     if args.json:
-        print(json.dumps(out))
+        print(dumps(out))
     else:
         _print(res, reg, args)
     return 0

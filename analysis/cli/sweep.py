@@ -9,12 +9,12 @@ entry point prints it as one line and exits 2).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 
 from analysis.cli.errors import UsageError
-from analysis.cli.options import add_command, bike_parent, parse_overrides, positive
+from analysis.cli.options import add_command, bike_from_args, bike_parent, parse_overrides, positive
 from analysis.cli.ranges import MAX_POINTS, parse_grid, parse_range
+from analysis.json_data import dumps
 
 
 def _values(text: str, field: str, unit: str = "") -> list[float]:
@@ -44,7 +44,7 @@ def _parse_uncertainty(text: str):
     try:
         return Uncertainty(name, shortcuts.get(name, (name,)), s, kind.strip())
     except ValueError as exc:
-        raise UsageError("--uncertainty", str(exc)) from None
+        raise UsageError("--uncertainty", str(exc), "NAME=normal:SPREAD or NAME=uniform:SPREAD") from None
 
 
 def _common() -> argparse.ArgumentParser:
@@ -190,11 +190,12 @@ def _cmd_sweep(args) -> int:
 
     positive("--duration", args.duration, "s")
     opts = _run_options(args)
+    bike_from_args(args)  # --bike and --set checked before the sweep starts
     overrides = parse_overrides(args.set)
     common = {"overrides": overrides or None, "plot": args.plot, **opts}
     res = STUDIES[args.study](st, args, common)
     if args.json:
-        print(json.dumps(res.to_dict()))
+        print(dumps(res))
         return 0
     print(res.text())
     summ = res.sweep.summary()

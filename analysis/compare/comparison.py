@@ -11,7 +11,8 @@ from analysis.compare.common import (DEFAULT_NORMAL_LOAD, DEFAULT_RAMP, DEFAULT_
 from analysis.compare.cycles import _cycle_rows, compare_cycles, cycle_duration_s
 from analysis.compare.linear import _linear_rows, compare_linear
 from analysis.compare.onset import _onset_rows, compare_onset
-from analysis.compare.rows import Row, fmt, jsonable
+from analysis.compare.rows import Row, fmt
+from analysis.json_data import to_json_data
 from bikes.speed import LinearRamp
 
 
@@ -42,7 +43,7 @@ class Comparison:
         return out
 
     def to_dict(self) -> dict:
-        return jsonable({"bike": self.bike, "settings": self.settings, "tolerances": TOLERANCES,
+        return to_json_data({"bike": self.bike, "settings": self.settings, "tolerances": TOLERANCES,
                           "rows": [r.to_dict() for r in self.rows], "verdicts": self.verdicts,
                           "linear": self.linear, "cycles": self.cycles, "onset": self.onset,
                           "run_time_s": self.run_time_s})

@@ -15,6 +15,7 @@ from analysis.compare.common import (AMPLITUDES, CYCLE_DURATIONS_S, DEFAULT_CYCL
 from analysis.compare.rows import Row, fmt, judge, pct
 from analysis.regimes import DIVERGING, RegimeThresholds, classify
 from analysis.spectrum import peak_to_peak_amplitude
+from bikes.status import COMPLETED
 
 
 def weave_envelope_growth(result, t_from_s: float = 10.0, t_to_s: float = 35.0) -> float | None:
@@ -148,7 +149,7 @@ _CYCLE_UNITS = {"weave frequency": "Hz", "wobble frequency": "Hz", "steer_deg": 
 
 
 def _run_note(rec: dict) -> str:
-    if rec["status"] == "completed":
+    if rec["status"] == COMPLETED:
         return rec["regime"]
     when = f" at {rec['fall_time_s']:.2f} s" if rec.get("fall_time_s") is not None else ""
     message = rec["message"].split(": ", 1)[1] if rec["message"].startswith("fell at") else rec["message"]

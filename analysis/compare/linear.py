@@ -26,7 +26,8 @@ def identify_weave_wobble(model, speed_m_s: float, t_from_s: float, kick_scale: 
     from bikes.multibody.identify import eigenvalues_from_runs
 
     kw = dict(options, newton_tolerance=newton_tolerance) if hasattr(model, "contact") else {}
-    res = model.simulate(speed_m_s, duration_s, initial=common_initial({k: x * kick_scale for k, x in LINEAR_KICK.items()}),
+    kick = {k: x * kick_scale for k, x in LINEAR_KICK.items()}
+    res = model.simulate(speed_m_s, duration_s, initial=common_initial(kick),
                          output_step_s=sample_s, **kw)
     if not res.success:
         raise RuntimeError(f"small-amplitude run at {speed_m_s} m/s: {res.summary()}")

@@ -14,6 +14,7 @@ from analysis.compare.common import (DEFAULT_NORMAL_LOAD, DEFAULT_RAMP, DIFFERS,
                                      envelope, say)
 from analysis.compare.rows import Row, fmt, judge
 from bikes.speed import LinearRamp
+from bikes.status import COMPLETED
 
 
 def wobble_onset(result, profile, threshold_deg: float = ONSET_THRESHOLD_DEG, skip_s: float = 1.0) -> dict:
@@ -76,7 +77,8 @@ def compare_onset(bike, ramp: LinearRamp = DEFAULT_RAMP, normal_load: str = DEFA
         t0 = time.perf_counter()
         res = model.simulate(ramp, duration, initial=common_initial({k: x * scale for k, x in kick.items()}),
                              output_step_s=0.005)
-        mid = (res.t_s >= ramp.t_start_s + 0.25 * ramp.duration_s) & (res.t_s <= ramp.t_start_s + 0.75 * ramp.duration_s)
+        quarter, three_quarters = (ramp.t_start_s + f * ramp.duration_s for f in (0.25, 0.75))
+        mid = (res.t_s >= quarter) & (res.t_s <= three_quarters)
         out["runs"][key] = {"wall_time_s": time.perf_counter() - t0, "kick_scale": scale,
                             "onsets": [wobble_onset(res, ramp, th * scale) for th in thresholds_deg],
                             "mean_normal_loads_mid_ramp_N": ([float(res.Fz_rear_N[mid].mean()),
@@ -119,7 +121,7 @@ def _onset_rows(onset: dict) -> list[Row]:
                         + (f" (at {o['onset_time_s']:.1f} s, in the hold)" if o.get("after_ramp_end") else "")
                         for o in runs[key]["onsets"])
         o = runs[key]["onsets"][0]
-        end = "" if o["status"] == "completed" else f"; {o['status']} at {o['fall_time_s']:.2f} s"
+        end = "" if o["status"] == COMPLETED else f"; {o['status']} at {o['fall_time_s']:.2f} s"
         loads = runs[key].get("mean_normal_loads_mid_ramp_N")
         if key.startswith("multibody") and loads is not None and "static" not in key:
             end += f"; normal loads mid-ramp {loads[0]:.1f} / {loads[1]:.1f} N (rear / front)"

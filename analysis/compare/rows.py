@@ -1,12 +1,11 @@
 """One compared quantity (`Row`): reduced, multibody, their difference, tolerance and verdict."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-import numpy as np
 
 from analysis.compare.common import DIFFERS, HOLDS, NA, is_number
+from analysis.json_data import to_json_data as jsonable
 
 
 @dataclass
@@ -51,22 +50,6 @@ class Row:
                 "difference": self.difference, "relative_difference": self.relative,
                 "tolerance": self.tolerance, "tolerance_kind": self.kind, "verdict": self.verdict,
                 "reason": self.reason}
-
-
-
-def jsonable(x):
-    """JSON-ready copy: complex as {re, im}, numpy scalars as numbers, non-finite floats as None."""
-    if isinstance(x, complex):
-        return {"re": x.real, "im": x.imag}
-    if isinstance(x, dict):
-        return {str(k): jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [jsonable(v) for v in x]
-    if isinstance(x, (np.floating, np.integer)):
-        return x.item()
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    return x
 
 
 

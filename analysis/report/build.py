@@ -2,12 +2,10 @@
 from __future__ import annotations
 
 import html
-import json
 import time
 import traceback
 from pathlib import Path
 
-import numpy as np
 from tqdm import tqdm
 
 from analysis.report.comparison import section_comparison
@@ -16,7 +14,8 @@ from analysis.report.sections import (section_bicycle, section_bifurcation, sect
                                       section_stability, section_tyres, section_whipple)
 from analysis.report.sections_models import (section_crosscheck, section_damping, section_frequencies,
                                              section_multibody, section_two_parameter)
-from bikes._io import atomic_write_text
+from analysis.json_data import to_json_data, write_json
+from bikes.atomic_files import write_text
 
 
 # (key, builder, modes it runs in): "quick" leaves out the multibody runs, "full" adds Figures 10-14.
@@ -41,7 +40,7 @@ def build_report(bike, out_dir, quick: bool = False, full: bool = False) -> Path
     bike = bike if isinstance(bike, Bike) else load_bike(bike)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     ctx = Context(bike=bike, model=ReducedBicycle(bike), out=out, quick=quick, full=full,
-                  results={"version": _version(), "bike": bike.to_dict(), "paper": _jsonable(PAPER),
+                  results={"version": _version(), "bike": bike.to_dict(), "paper": to_json_data(PAPER),
                            "mode": "quick" if quick else "full" if full else "default", "section_times_s": {}})
     sections: list[Section] = []
     mode = ctx.results["mode"]
@@ -58,10 +57,6 @@ def build_report(bike, out_dir, quick: bool = False, full: bool = False) -> Path
     ctx.results["run_time_s"] = time.time() - started
     _write(out, bike.name, sections, ctx.results)
     return out / "index.html"
-
-
-def _jsonable(d):
-    return json.loads(json.dumps(d, default=str))
 
 
 def _version() -> str:
@@ -98,21 +93,11 @@ def _write(out: Path, bike_name: str, sections: list[Section], results: dict) ->
               "document.body.setAttribute('data-images-loaded',n+'/'+i.length);});</script>")
     page = f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>shimmy report</title><style>{style}</style>" \
            f"{script}</head><body>{''.join(body)}</body></html>"
-    atomic_write_text(out / "index.html", page)
-    atomic_write_text(out / "report.md", "\n".join(md))
-    atomic_write_text(out / "results.json", json.dumps(results, indent=1, default=_json_default))
+    write_text(out / "index.html", page)
+    write_text(out / "report.md", "\n".join(md))
+    write_json(out / "results.json", results, indent=1, default=str)
 
 
 def _md_cell(text: str) -> str:
     """A Markdown table cell: a literal '|' (e.g. |roll| in a reason) must not split the cell."""
     return str(text).replace("|", "\\|")
-
-
-def _json_default(x):
-    if isinstance(x, (np.floating, np.integer)):
-        return x.item()
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return str(x)

@@ -50,13 +50,14 @@ def nc(x, ran):
 
 def _numeric_rows(r: _Recorded) -> list[tuple]:
     """(quantity, paper, reduced, multibody, tolerance) of every published number."""
-    onset = r.onset
+    onset, lat = r.onset, PAPER["lateral_acceleration_g"]
     freq = [("weave frequency at 13.5 m/s [Hz]", "weave_hz_13_5", 13.5, "weave_frequency_hz"),
             ("wobble frequency at 14.1 m/s [Hz]", "wobble_hz_14_1", 14.1, "wobble_frequency_hz"),
             ("weave frequency at 14.1 m/s [Hz]", "weave_hz_14_1", 14.1, "weave_frequency_hz"),
             ("wobble frequency at 15 m/s [Hz]", "wobble_hz_15", 15.0, "wobble_frequency_hz")]
     return [
-        ("Hopf wobble speed [m/s]", PAPER["H_wobble_m_s"], r.hopf_speed("wobble", False), r.mb_hopf_speed("wobble"), 0.05),
+        ("Hopf wobble speed [m/s]", PAPER["H_wobble_m_s"], r.hopf_speed("wobble", False), r.mb_hopf_speed("wobble"),
+         0.05),
         ("Hopf weave speed [m/s]", PAPER["H_weave_m_s"], r.hopf_speed("weave", True), r.mb_hopf_speed("weave"), 0.05),
         ("NS wobble cycle [m/s]", PAPER["NS_wobble_m_s"], r.points.get("NS_wobble"), NO_CONTINUATION, 0.1),
         ("NS weave cycle [m/s]", PAPER["NS_weave_m_s"], r.points.get("NS_weave"), NO_CONTINUATION, 0.1),
@@ -69,13 +70,15 @@ def _numeric_rows(r: _Recorded) -> list[tuple]:
          "not computed (reduced only)", 0.1),
         *((name, PAPER[key], r.sim("reduced", v, field), r.mb_sim(v, field), FREQ_TOL * PAPER[key])
           for name, key, v, field in freq),
-        ("roll vs yaw rate phase at 13.5 m/s [deg]", 90.0, r.sim("reduced", 13.5, "phase_roll_vs_yaw_rate_deg"),
+        ("roll vs yaw rate phase at 13.5 m/s [deg]", PAPER["phase_roll_vs_yaw_rate_deg"][13.5],
+         r.sim("reduced", 13.5, "phase_roll_vs_yaw_rate_deg"),
          r.mb_sim(13.5, "phase_roll_vs_yaw_rate_deg"), 20.0),
-        ("roll vs yaw rate phase at 15 m/s, absolute [deg]", 180.0,
+        ("roll vs yaw rate phase at 15 m/s, absolute [deg]", PAPER["phase_roll_vs_yaw_rate_deg"][15.0],
          abs_or_none(r.sim("reduced", 15.0, "phase_roll_vs_yaw_rate_deg")),
          r.mb_sim(15.0, "phase_roll_vs_yaw_rate_deg", abs_or_none), 20.0),
-        ("lateral acceleration at 15 m/s [g] (paper 5-10)", 7.5, r.amp("reduced", 15.0, "lateral_acceleration_g"),
-         nc(r.amp("multibody", 15.0, "lateral_acceleration_g"), r.ran_multibody), 2.5),
+        (f"lateral acceleration at 15 m/s [g] (paper {lat[0]:g}-{lat[1]:g})", (lat[0] + lat[1]) / 2,
+         r.amp("reduced", 15.0, "lateral_acceleration_g"),
+         nc(r.amp("multibody", 15.0, "lateral_acceleration_g"), r.ran_multibody), (lat[1] - lat[0]) / 2),
     ]
 
 
@@ -115,4 +118,5 @@ def section_comparison(ctx: Context) -> Section:
                    "with it, within the stated tolerance. Numbers in the model columns are computed by this run; "
                    "'none' means the model has no such point, 'not computed' that this run did not compute it. "
                    "Where the two models differ from each other, the reasons measured by `shimmy compare` are in "
-                   "docs/cross-check.md (geometric nonlinearity on the large weave cycles, load transfer on a ramp).", rows)
+                   "docs/cross-check.md (geometric nonlinearity on the large weave cycles, load transfer on a "
+                   "ramp).", rows)

@@ -5,14 +5,10 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-# The paper's published numbers (Tomiati, Colombo, Magnani 2018; analysis/data/tomiati2018_targets.json).
-PAPER = {
-    "H_wobble_m_s": 13.23, "H_weave_m_s": 14.21, "NS_wobble_m_s": 14.23, "NS_weave_m_s": 14.11,
-    "LPC_weave_m_s": 13.13, "weave_hz_13_5": 0.91, "wobble_hz_14_1": 7.75, "weave_hz_14_1": 0.93,
-    "wobble_hz_15": 7.77, "lateral_acceleration_g": (5.0, 10.0),
-    "regime": {13.5: "weave", 14.1: "weave+wobble", 15.0: "wobble"},
-    "phase_roll_vs_yaw_rate_deg": {13.5: 90.0, 15.0: 180.0},
-}
+from analysis.paper import report_numbers
+
+# The paper's published numbers (Tomiati, Colombo, Magnani 2018), from analysis/data/tomiati2018_targets.json.
+PAPER = report_numbers()
 FREQ_TOL = 0.03  # relative tolerance on frequencies (the calibration issue's aim: within 3 %)
 MEIJAARD = {"weave_m_s": 4.29238253634111, "capsize_m_s": 6.02426201538837}
 SPEEDS = (13.5, 14.1, 15.0)

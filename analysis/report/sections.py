@@ -59,7 +59,8 @@ def section_stability(ctx: Context) -> Section:
     hopf = hopf_points(ctx.model.straight_running_jacobian, speeds, REDUCED_ANGLES)
     ctx.results["hopf"] = [h.to_dict() for h in hopf]
     text = "Hopf points of the straight-running equilibrium (reduced ODE): " + "; ".join(
-        f"{h.mode} {h.speed_m_s:.4f} m/s at {h.frequency_hz:.3f} Hz ({'stable' if h.stable_above else 'unstable'} above)"
+        f"{h.mode} {h.speed_m_s:.4f} m/s at {h.frequency_hz:.3f} Hz "
+        f"({'stable' if h.stable_above else 'unstable'} above)"
         for h in hopf) + "."
     unstable = all(ctx.model.eigenvalues(v).real.max() > 0 for v in np.arange(5.0, 25.01, 0.5))
     ctx.results["straight_running_unstable_5_25"] = unstable

@@ -86,7 +86,8 @@ def section_two_parameter(ctx: Context) -> Section:
     for c in d.hopf_curves + d.cycle_curves:
         v, k = np.asarray(c["speed_m_s"], float), np.asarray(c["k_beta"], float)
         if v.size:
-            rows.append([c["name"], f"{np.nanmin(v):.3f} - {np.nanmax(v):.3f}", f"{np.nanmin(k):.0f} - {np.nanmax(k):.0f}"])
+            rows.append([c["name"], f"{np.nanmin(v):.3f} - {np.nanmax(v):.3f}",
+                         f"{np.nanmin(k):.0f} - {np.nanmax(k):.0f}"])
     for hh in d.hh_points:
         rows.append(["HH (double Hopf)", f"{hh['speed_m_s']:.4f}", f"{hh['k_beta']:.1f}"])
     weave = _curve_span(d.hopf_curves, "label", "weave", "speed_m_s")
@@ -118,7 +119,8 @@ def section_frequencies(ctx: Context) -> Section:
     rows = [["k_beta [N m/rad]", "linear weave [Hz] (10-20 m/s)", "linear wobble [Hz] (10-20 m/s)"]]
     for j, k in enumerate(res.k_betas_Nm_rad):
         we, wo = res.arrays["linear_weave_hz"][:, j], res.arrays["linear_wobble_hz"][:, j]
-        rows.append([f"{k:.0f}", f"{np.nanmin(we):.3f} - {np.nanmax(we):.3f}", f"{np.nanmin(wo):.3f} - {np.nanmax(wo):.3f}"])
+        rows.append([f"{k:.0f}", f"{np.nanmin(we):.3f} - {np.nanmax(we):.3f}",
+                     f"{np.nanmin(wo):.3f} - {np.nanmax(wo):.3f}"])
     return Section("Weave and wobble frequencies over (v, k_beta) (paper Figures 11-12)",
                    "From the eigenvalues of straight running and from 20 s time simulations (FFT of the last 40 %). "
                    "Paper: the weave frequency rises with speed and hardly depends on k_beta; the wobble frequency "

@@ -41,6 +41,7 @@ from analysis.rides.wobble_cycle import WobbleCycleReference, wobble_cycle_refer
 from scenarios.profiles import there_and_back
 from scenarios.ride import Kicks, simulate_ride
 from scenarios.scenario import DEFAULT_BAND_HZ, DEFAULT_MIN_DURATION_S, load_scenario
+from bikes.status import COMPLETED
 
 # The study's defaults: a low threshold (see the module doc: on a supercritical Hopf the threshold
 # shifts both speeds by (A_th / c)^2) above the floor of the default kicks (~0.01 g).
@@ -102,7 +103,7 @@ def _analyse_sweep_run(res, a, start, turn, hold_s, settle_s, threshold_g, band,
         on_t, on_v, on_ph = onset.t_start_s, onset.speed_start_m_s, _phase(onset.t_start_s, knots)
         after = [e for e in ana.episodes if e.t_start_s >= onset.t_start_s]
         last = after[-1]
-        if res.status != "completed":
+        if res.status != COMPLETED:
             off_ph = res.status  # fell / failed: the loop is not closed
         elif last.t_end_s is not None:
             off_t, off_v, off_ph = last.t_end_s, last.speed_end_m_s, _phase(last.t_end_s, knots)
@@ -117,7 +118,8 @@ def _analyse_sweep_run(res, a, start, turn, hold_s, settle_s, threshold_g, band,
                 bound = (on_eff - off_eff) if up else (off_eff - on_eff)
     # noise floor: median level on the approach while the ramp has not reached the Hopf speed (or,
     # if the ramp does not cross it, over the second half of the settling hold)
-    crossing_t = (settle_s + abs(hopf_speed - start) / a) if hopf_speed is not None and min(start, turn) < hopf_speed < max(start, turn) else None
+    crosses = hopf_speed is not None and min(start, turn) < hopf_speed < max(start, turn)
+    crossing_t = (settle_s + abs(hopf_speed - start) / a) if crosses else None
     t_floor_end = crossing_t if crossing_t is not None else settle_s
     sel = (t > 0.5 * settle_s) & (t < t_floor_end)
     floor = float(np.median(ana.envelope_g[sel])) if sel.sum() > 16 else None
@@ -131,7 +133,8 @@ def _analyse_sweep_run(res, a, start, turn, hold_s, settle_s, threshold_g, band,
 
 
 def quasi_static_check(model, speeds_m_s, state_below: dict, state_above: dict, kicks: Kicks | None,
-                       duration_s: float = 400.0, band_hz=DEFAULT_BAND_HZ, reference: WobbleCycleReference | None = None,
+                       duration_s: float = 400.0, band_hz=DEFAULT_BAND_HZ,
+                       reference: WobbleCycleReference | None = None,
                        criterion: float | None = None, tolerance: float | None = None) -> list[dict]:
     """Constant-speed rides at each speed from two states: `state_below` (taken where the bicycle does
     not wobble, e.g. the end of the settling hold) and `state_above` (taken while it wobbles, e.g.
@@ -147,7 +150,7 @@ def quasi_static_check(model, speeds_m_s, state_below: dict, state_above: dict, 
         levels = []
         for state in (state_below, state_above):
             res = simulate_ride(model, v, duration_s, initial=state, kicks=kicks)
-            if res.status != "completed" or res.t_s.size < 64:
+            if res.status != COMPLETED or res.t_s.size < 64:
                 levels.append(math.nan)
                 continue
             _, env = band_envelope(res.t_s, res.lateral_acceleration_g, band_hz)
@@ -167,7 +170,8 @@ def quasi_static_check(model, speeds_m_s, state_below: dict, state_above: dict, 
         cross = np.flatnonzero((lv[:-1] < criterion) & (lv[1:] >= criterion))
         if cross.size:
             k = cross[0]
-            rows[0]["quasi_static_onset_m_s"] = float(vs[k] + (criterion - lv[k]) / (lv[k + 1] - lv[k]) * (vs[k + 1] - vs[k]))
+            frac = (criterion - lv[k]) / (lv[k + 1] - lv[k])
+            rows[0]["quasi_static_onset_m_s"] = float(vs[k] + frac * (vs[k + 1] - vs[k]))
     return rows
 
 
@@ -328,7 +332,7 @@ def _quasi_static_runs(s: HysteresisSetup, model, runs, rides, reference, speeds
     k = int(np.argmin(s.accelerations_m_s2))
     res, run = rides[k], runs[k]
     t_turn = s.settle_s + abs(s.turn_m_s - s.start_m_s) / s.accelerations_m_s2[k]
-    if res.status != "completed" or res.states is None:
+    if res.status != COMPLETED or res.states is None:
         return []
     speeds = speeds_m_s
     if speeds is None and run.width_m_s is not None:

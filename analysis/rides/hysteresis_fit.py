@@ -6,9 +6,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from bikes.status import COMPLETED
 
 SLOW_END_EXPONENT = 0.2  # local d ln(width) / d ln(a) at the slow end separating "still shrinking" from "saturated"
-VANISH_TOL_M_S = 0.05  # a loop width extrapolated to a = 0 below this counts as vanished (the speeds are read to ~0.02 m/s)
+# a loop width extrapolated to a = 0 below this counts as vanished (the speeds are read to ~0.02 m/s)
+VANISH_TOL_M_S = 0.05
 
 
 def power_law_limit(a, y, exponents=np.arange(0.25, 2.0001, 0.01)):
@@ -85,7 +87,7 @@ def _limits_text(limits: dict, reference_speed: float | None) -> str:
 
 def _skipped_note(runs) -> str:
     skipped = [r.acceleration_m_s2 for r in runs if r.width_m_s is None]
-    fell = [f"{r.acceleration_m_s2:g}" for r in runs if r.status != "completed"]
+    fell = [f"{r.acceleration_m_s2:g}" for r in runs if r.status != COMPLETED]
     note = (f" Accelerations without a full loop (onset not on the approach ramp, no disappearance on the "
             f"return ramp, or the ride did not complete): {[f'{a:g}' for a in skipped]}." if skipped else "")
     if fell:

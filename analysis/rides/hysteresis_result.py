@@ -82,7 +82,8 @@ class HysteresisResult:
     @property
     def criterion(self) -> str:
         if self.onset_fraction is not None:
-            return f"wobble-band envelope >= {self.onset_fraction:g} x the wobble cycle's lateral-acceleration amplitude"
+            return (f"wobble-band envelope >= {self.onset_fraction:g} x the wobble cycle's "
+                    "lateral-acceleration amplitude")
         return f"wobble-band envelope >= {self.threshold_g:g} g"
 
     def to_dict(self) -> dict:
@@ -109,7 +110,8 @@ class HysteresisResult:
                 f"{'width [m/s]':>12} {'width >=':>9} {'pred. delay':>12} {'peak [g]':>9} {'f [Hz]':>7}")
         lines = [head, "-" * len(head)]
         for r in self.runs:
-            lines.append(f"{r.acceleration_m_s2:>10.3g} {r.status:>9} {f(r.onset_speed_m_s):>12} {r.onset_phase or '-':>9} "
+            lines.append(f"{r.acceleration_m_s2:>10.3g} {r.status:>9} {f(r.onset_speed_m_s):>12} "
+                         f"{r.onset_phase or '-':>9} "
                          f"{f(r.disappearance_speed_m_s):>11} {r.disappearance_phase or '-':>9} {f(r.width_m_s):>12} "
                          f"{f(r.width_lower_bound_m_s):>9} {f(r.predicted_onset_delay_m_s):>12} {r.peak_g:>9.2f} "
                          f"{f(r.frequency_hz, '{:.2f}'):>7}")

@@ -9,7 +9,8 @@ single beat of a quasi-periodic torus does not split an episode; shorter bursts,
 to one road kick, are ignored). Crossings within one period of the band's lower edge from either
 end of the record are edge effects of the filter and the Hilbert transform: an episode starting
 there counts as on from before the record, one ending there as still on at its end. Crossing
-times are interpolated linearly between samples; speeds are read from the speed trace at those times. The dominant frequency is the peak of the Hann-
+times are interpolated linearly between samples; speeds are read from the speed trace at those
+times. The dominant frequency is the peak of the Hann-
 windowed spectrum of the band-passed signal over the episode (parabolic refinement).
 """
 from __future__ import annotations
@@ -95,7 +96,8 @@ class OnsetAnalysis:
     def dominant_frequency_hz(self) -> float | None:
         """Frequency of the longest episode (or of the whole band if there is none)."""
         if self.episodes:
-            longest = max(self.episodes, key=lambda e: (e.t_end_s if e.t_end_s is not None else self.t_s[-1]) - e.t_start_s)
+            end = self.t_s[-1]
+            longest = max(self.episodes, key=lambda e: (e.t_end_s if e.t_end_s is not None else end) - e.t_start_s)
             return longest.frequency_hz
         return _peak_frequency(self.t_s, self.band_passed_g, self.band_hz)
 

@@ -60,8 +60,9 @@ def _loops_panel(a0, result: HysteresisResult, title: str) -> None:
     a0.axhline(crit, ls=":", color="k", lw=1, label=(f"criterion {crit:g} x cycle" if rel else f"threshold {crit:g} g"))
     if result.quasi_static:
         vq = [q["speed_m_s"] for q in result.quasi_static]
-        a0.plot(vq, [q["level_from_below"] for q in result.quasi_static], "ko", ms=4, label="constant speed, from below")
-        a0.plot(vq, [q["level_from_above"] for q in result.quasi_static], "kx", ms=5, label="constant speed, from above")
+        qs = result.quasi_static
+        a0.plot(vq, [q["level_from_below"] for q in qs], "ko", ms=4, label="constant speed, from below")
+        a0.plot(vq, [q["level_from_above"] for q in qs], "kx", ms=5, label="constant speed, from above")
     ref = result.reference_speed_m_s
     if ref is not None:
         lab = "v_NSwo (continuation)" if rel and result.reference.ns_speed_m_s is not None else "wobble Hopf"
@@ -79,7 +80,8 @@ def _speeds_panel(a1, result: HysteresisResult) -> None:
     ref = result.reference_speed_m_s
     acc = np.array([r.acceleration_m_s2 for r in result.runs])
     on = np.array([np.nan if r.onset_phase != "approach" else r.onset_speed_m_s for r in result.runs], float)
-    off = np.array([np.nan if r.disappearance_phase != "return" else r.disappearance_speed_m_s for r in result.runs], float)
+    off = np.array([np.nan if r.disappearance_phase != "return" else r.disappearance_speed_m_s for r in result.runs],
+                   float)
     a1.semilogx(acc, on, "v-", color="C3", label="onset (accelerating)")
     a1.semilogx(acc, off, "^-", color="C2", label="disappearance (decelerating)")
     lims = result.fit.get("limits", {}) if result.fit else {}
@@ -106,7 +108,8 @@ def _speeds_panel(a1, result: HysteresisResult) -> None:
     tw = a1.twinx()
     width = np.array([np.nan if r.width_m_s is None else r.width_m_s for r in result.runs], float)
     tw.semilogx(acc, width, "o:", color="C0", label="loop width")
-    bound = np.array([np.nan if r.width_lower_bound_m_s is None else r.width_lower_bound_m_s for r in result.runs], float)
+    bound = np.array([np.nan if r.width_lower_bound_m_s is None else r.width_lower_bound_m_s for r in result.runs],
+                     float)
     if np.any(np.isfinite(bound)):
         tw.semilogx(acc, bound, "o", mfc="none", color="C0", label="width >= (loop not closed)")
     lim = lims.get("width")

@@ -33,7 +33,8 @@ class RideResult:
             return head + f"; no wobble above {o.threshold_g:g} g (peak envelope {o.peak_g:.3g} g)"
         parts = [head]
         for e in o.episodes:
-            start = "before the record" if e.started_before_record else f"t = {e.t_start_s:.2f} s at {e.speed_start_m_s:.2f} m/s"
+            start = ("before the record" if e.started_before_record
+                     else f"t = {e.t_start_s:.2f} s at {e.speed_start_m_s:.2f} m/s")
             end = "still on at the end" if e.t_end_s is None else f"t = {e.t_end_s:.2f} s at {e.speed_end_m_s:.2f} m/s"
             freq = "" if e.frequency_hz is None else f", {e.frequency_hz:.2f} Hz"
             parts.append(f"  wobble from {start} to {end}; peak {e.peak_g:.2f} g{freq}")

@@ -33,7 +33,6 @@ from __future__ import annotations
 import concurrent.futures as cf
 import hashlib
 import json
-import math
 import os
 import pickle
 import socket
@@ -49,8 +48,9 @@ import numpy as np
 
 from analysis.sweep.points import PointSet, as_point_set, normalize_point
 from analysis.sweep.store import as_store
+from analysis.json_data import to_json_data as jsonable  # the one JSON encoding (re-exported)
+from bikes.status import ERROR, FAILED, MISSING, OK  # the shared status vocabulary
 
-OK, FAILED, ERROR = "ok", "failed", "error"
 WORKER_LOST = "WorkerLost"
 
 
@@ -93,29 +93,6 @@ def point_key(identity: Mapping, point: Mapping) -> str:
     payload = _canonical({"task": identity["name"], "version": identity["version"],
                           "config": identity["config"], "point": normalize_point(point)})
     return hashlib.sha256(payload.encode()).hexdigest()[:20]
-
-
-def jsonable(obj: Any) -> Any:
-    """Plain JSON data from numpy scalars/arrays, tuples, complex (as {"re", "im"}); non-finite
-    floats become None (JSON has no NaN)."""
-    if isinstance(obj, Mapping):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return [jsonable(v) for v in obj.tolist()]
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    if isinstance(obj, (complex, np.complexfloating)):
-        return {"re": jsonable(obj.real), "im": jsonable(obj.imag)}
-    if obj is None or isinstance(obj, str):
-        return obj
-    raise TypeError(f"task result holds a {type(obj).__name__} ({obj!r:.60}), which is not JSON data")
 
 
 # ---- what runs on a worker ------------------------------------------------------------------
@@ -199,7 +176,7 @@ class SweepResult:
 
     def status(self) -> np.ndarray:
         """"ok" / "failed" / "error" / "missing" per point, shaped like the point set."""
-        return np.array([r["status"] if r else "missing" for r in self.records], dtype=object).reshape(self.shape)
+        return np.array([r["status"] if r else MISSING for r in self.records], dtype=object).reshape(self.shape)
 
     def values(self, field_path: str, default: Any = np.nan, statuses=(OK,), dtype=float) -> np.ndarray:
         """A result field (dotted path) over the point set, `default` where the point's status is
@@ -227,7 +204,7 @@ class SweepResult:
         rows = []
         for p, r in zip(self.points, self.records):
             row = dict(p)
-            row["status"] = r["status"] if r else "missing"
+            row["status"] = r["status"] if r else MISSING
             if r and isinstance(r.get("result"), Mapping):
                 row.update({k: v for k, v in r["result"].items() if not isinstance(v, (dict, list))})
             if r and r.get("error"):
@@ -241,7 +218,7 @@ class SweepResult:
 
     def to_dict(self) -> dict:
         return {"task": self.task, "points": self.points.to_dict(), "summary": self.summary(),
-                "records": [r if r is not None else {"key": k, "point": p, "status": "missing"}
+                "records": [r if r is not None else {"key": k, "point": p, "status": MISSING}
                             for k, p, r in zip(self.keys, self.points, self.records)]}
 
 
@@ -304,31 +281,6 @@ def _is_infrastructure_error(exc: BaseException) -> bool:
     if isinstance(exc, (cf.CancelledError, cf.BrokenExecutor, ConnectionError, TimeoutError)):
         return True
     return type(exc).__name__ in ("CommClosedError", "FutureCancelledError", "CancelledError")
-
-
-class _Progress:
-    def __init__(self, total: int, done: int, failed: int, enabled: bool | None, desc: str):
-        self.failed = failed
-        self.bar = None
-        if enabled is None:
-            enabled = sys.stderr.isatty()
-        if enabled:
-            from tqdm.auto import tqdm
-
-            self.bar = tqdm(total=total, initial=done, desc=desc, unit="pt", smoothing=0.05,
-                            dynamic_ncols=True, file=sys.stderr)
-            self.bar.set_postfix(failed=failed, refresh=False)
-
-    def update(self, status: str) -> None:
-        if status != OK:
-            self.failed += 1
-        if self.bar is not None:
-            self.bar.set_postfix(failed=self.failed, refresh=False)
-            self.bar.update(1)
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
 
 
 def run_sweep(task: Callable, points, *, store=None, workers: int | None = None,
@@ -398,14 +350,22 @@ def _sweep_locked(task, pset, ident, keys, st, n_workers, executor, dask, resume
                 "worker_time_s": env.get("worker_time_s"), "worker": env.get("worker"),
                 "finished_utc": datetime.now(timezone.utc).isoformat(timespec="milliseconds")}
 
-    bar = _Progress(len(keys), n_done, n_failed_before, progress if todo else False, desc)
+    from tqdm.auto import tqdm
+
+    # progress None: a bar only on a terminal (tqdm's disable=None); nothing to do: no bar
+    bar = tqdm(total=len(keys), initial=n_done, desc=desc, unit="pt", smoothing=0.05, dynamic_ncols=True,
+               file=sys.stderr, disable=(None if progress is None else not progress) if todo else True)
+    failed = [n_failed_before]
+    bar.set_postfix(failed=n_failed_before, refresh=False)
 
     def commit(key, point, env):
         rec = make_record(key, point, env)
         st.append(rec)
         known[key] = rec
         stats["computed"] += 1
-        bar.update(rec["status"])
+        failed[0] += rec["status"] != OK
+        bar.set_postfix(failed=failed[0], refresh=False)
+        bar.update(1)
         if on_record is not None:
             on_record(rec)
 
@@ -466,7 +426,8 @@ class _PoolRun:
                  max_point_attempts, stats, mp_context, preload):
         self.task, self.commit, self.executor, self.window = task, commit, executor, window
         self.owned_pool, self.n_workers, self.max_restarts = owned_pool, n_workers, max_restarts
-        self.max_point_attempts, self.stats, self.mp_context, self.preload = max_point_attempts, stats, mp_context, preload
+        self.max_point_attempts, self.stats = max_point_attempts, stats
+        self.mp_context, self.preload = mp_context, preload
         self.pending = deque(todo)
         self.suspects: deque = deque()  # points in flight when a worker died: rerun one at a time
         self.attempts: dict[str, int] = {}

@@ -16,6 +16,7 @@ import numpy as np
 from analysis.sweep.engine import ERROR, FAILED, OK, SweepResult, jsonable, run_sweep
 from analysis.sweep.points import Normal, Uniform, grid, point_list, product, random_samples
 from analysis.sweep.tasks import EigenTask, HopfTask, SimulationTask, resolve_bike
+from bikes.status import COMPLETED, FELL, MISSING
 
 # Paper section 3.3: 3500 <= k_beta <= 6000 N m/rad; Figures 8-13 span about 5-25 m/s.
 DEFAULT_SPEEDS_M_S = tuple(np.arange(5.0, 25.01, 2.5).round(6))
@@ -135,7 +136,7 @@ def frequency_map(bike="racing-hands-on", speeds_m_s: Sequence[float] = DEFAULT_
     both = (OK, FAILED)  # a fall still has its linear modes
     arrays: dict[str, np.ndarray] = {"status": sweep.status()}
     if source != "eigen":
-        arrays["regime"] = sweep.values("regime", default="missing", statuses=both, dtype=object)
+        arrays["regime"] = sweep.values("regime", default=MISSING, statuses=both, dtype=object)
         arrays["fft_weave_hz"] = sweep.values("weave_frequency_hz")
         arrays["fft_wobble_hz"] = sweep.values("wobble_frequency_hz")
         arrays["steer_amplitude_deg"] = sweep.values("amplitudes.steer_deg")
@@ -232,7 +233,8 @@ class TyreSensitivityResult:
         for name, modes in self.hopf.items():
             out[name] = {}
             for mode, vals in modes.items():
-                diffs = [abs(a - b) for a, b in zip(vals, base[mode]) if a is not None and b is not None] if base else []
+                diffs = ([abs(a - b) for a, b in zip(vals, base[mode]) if a is not None and b is not None]
+                         if base else [])
                 out[name][mode] = max(diffs) if diffs else None
         return out
 
@@ -463,14 +465,14 @@ def monte_carlo(bike="racing-hands-on", speeds_m_s: Sequence[float] = tuple(np.a
                 c["error/missing"] = c.get("error/missing", 0) + 1
                 continue
             r = rec["result"]
-            if r.get("status") not in ("completed", "fell"):  # solver failure: no outcome
+            if r.get("status") not in (COMPLETED, FELL):  # solver failure: no outcome
                 c["solver failure"] = c.get("solver failure", 0) + 1
                 continue
             n += 1
-            reg = "fell" if r.get("status") == "fell" else r.get("regime", "?")
+            reg = FELL if r.get("status") == FELL else r.get("regime", "?")
             c[reg] = c.get(reg, 0) + 1
             w += reg in WOBBLE_REGIMES
-            fell += reg == "fell"
+            fell += reg == FELL
         ns.append(n), nw.append(w), nf.append(fell), counts.append(c)
     cis = [binomial_ci(w, n, confidence) for w, n in zip(nw, ns)]
     res = MonteCarloResult(

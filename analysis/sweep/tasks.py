@@ -27,6 +27,7 @@ from typing import Any, ClassVar, Mapping
 import numpy as np
 
 from analysis.sweep.engine import PointFailure, jsonable
+from bikes.status import COMPLETED, FELL
 
 LABELS = ("speed_m_s", "variation", "sample")
 
@@ -169,12 +170,12 @@ class SimulationTask(BikeTask):
         out = linear_modes(model, v) if self.eigen else {}
         sim, res = simulate_regime(model, v, self.duration_s, self.initial)
         out.update(sim)
-        if res.status != "completed":
+        if res.status != COMPLETED:
             reason = res.message or res.status
             if not reason.startswith(res.status):
                 reason = f"{res.status}: {reason}"
             raise PointFailure(reason, partial=out,
-                               kind="Fall" if res.status == "fell" else "SolverFailure")
+                               kind="Fall" if res.status == FELL else "SolverFailure")
         return out
 
 

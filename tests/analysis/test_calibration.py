@@ -29,7 +29,8 @@ def test_wobble_hopf_speed_and_frequency(achieved):
 
 def test_weave_hopf_speed_and_frequency(achieved):
     assert achieved["H_weave_m_s"] == pytest.approx(ONE["H_weave_m_s"], abs=0.01)
-    assert achieved["weave_frequency_13_5_hz"] == pytest.approx(TARGETS["time_simulations_k_beta_4784_2"]["v13.5"]["frequency_hz"], abs=0.02)
+    weave_13_5 = TARGETS["time_simulations_k_beta_4784_2"]["v13.5"]["frequency_hz"]
+    assert achieved["weave_frequency_13_5_hz"] == pytest.approx(weave_13_5, abs=0.02)
 
 
 def test_straight_running_unstable_over_the_paper_range(achieved):
@@ -59,7 +60,8 @@ def test_calibration_tool_recovers_a_known_parameter(tmp_path):
                     record_nonlinear=False,
                     targets={"H_wobble_m_s": 13.23, "H_weave_m_s": 14.21, "wobble_frequency_hz": 7.75,
                              "weave_frequency_13_5_hz": 0.91})
-    assert res.values["rider_arms.steer_damping_Nms_rad"] == pytest.approx(truth.rider_arms.steer_damping_Nms_rad, rel=0.02)
+    damping = truth.rider_arms.steer_damping_Nms_rad
+    assert res.values["rider_arms.steer_damping_Nms_rad"] == pytest.approx(damping, rel=0.02)
 
 
 def test_calibrate_cli_writes_bike_and_record(tmp_path):

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+AMPLITUDES = {"steer_deg", "beta_deg", "roll_rate_deg_s", "yaw_rate_deg_s", "lateral_acceleration_g"}
 REF = json.loads((Path(__file__).resolve().parents[1] / "data" / "meijaard2007_benchmark.json").read_text())
 
 
@@ -33,18 +34,20 @@ def test_hopf_and_simulate_json():
     assert r.returncode == 0, r.stderr
     sim = json.loads(r.stdout)
     assert {"status", "regime", "frequencies_hz", "amplitudes"} <= set(sim)
-    assert set(sim["amplitudes"]) == {"steer_deg", "beta_deg", "roll_rate_deg_s", "yaw_rate_deg_s", "lateral_acceleration_g"}
+    assert set(sim["amplitudes"]) == AMPLITUDES
 
 
 def test_simulate_plot(tmp_path):
     png = tmp_path / "run.png"
-    r = shimmy("simulate", "--bike", "benchmark", "--k-beta", "4784.2", "--speed", "6", "--duration", "3", "--plot", str(png))
+    r = shimmy("simulate", "--bike", "benchmark", "--k-beta", "4784.2", "--speed", "6", "--duration", "3",
+               "--plot", str(png))
     assert r.returncode == 0, r.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.mark.parametrize("args,needle", [
-    (("simulate", "--bike", "benchmark", "--k-beta", "4784.2", "--speed", "0"), "--speed: got 0.0; must be a finite number > 0"),
+    (("simulate", "--bike", "benchmark", "--k-beta", "4784.2", "--speed", "0"),
+     "--speed: got 0.0; must be a finite number > 0"),
     (("simulate", "--bike", "nope", "--speed", "10"), "unknown bike 'nope'"),
     (("eig", "--bike", "benchmark", "--speeds", "3:1:1"), "malformed range"),
     (("hopf", "--bike", "benchmark"), "k_beta"),
@@ -90,7 +93,7 @@ def test_simulate_multibody_in_both_contact_modes():
     assert r.returncode == 0, r.stderr
     sim = json.loads(r.stdout)
     assert "tyre contact" in sim["model"] and sim["status"] == "completed"
-    assert set(sim["amplitudes"]) == {"steer_deg", "beta_deg", "roll_rate_deg_s", "yaw_rate_deg_s", "lateral_acceleration_g"}
+    assert set(sim["amplitudes"]) == AMPLITUDES
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -23,7 +23,8 @@ def test_harmonics_and_combination_tones_are_not_modes():
          + 0.2 * np.sin(2 * math.pi * 3 * 0.91 * T))
     s = amplitude_spectrum(T, x)
     assert len(s.peaks_hz) == 1 and s.peaks_hz[0] == pytest.approx(0.91, abs=0.01)
-    y = np.sin(2 * math.pi * 0.93 * T) + 0.5 * np.sin(2 * math.pi * 7.75 * T) + 0.1 * np.sin(2 * math.pi * (7.75 - 0.93) * T)
+    y = (np.sin(2 * math.pi * 0.93 * T) + 0.5 * np.sin(2 * math.pi * 7.75 * T)
+         + 0.1 * np.sin(2 * math.pi * (7.75 - 0.93) * T))
     peaks = amplitude_spectrum(T, y).peaks_hz
     assert peaks[0] == pytest.approx(0.93, abs=0.01) and peaks[1] == pytest.approx(7.75, abs=0.01)
     assert len(peaks) == 2

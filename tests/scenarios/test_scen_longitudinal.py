@@ -57,7 +57,8 @@ def test_sit_up_changes_the_terminal_speed():
     v = lambda t: float(np.interp(t, tab["t_s"], tab["speed_m_s"]))  # noqa: E731
     assert v(199.0) == pytest.approx(params.terminal_speed_m_s(5.0), rel=1e-4)
     assert v(400.0) == pytest.approx(params.terminal_speed_m_s(5.0, cda_m2=0.45), rel=1e-4)
-    assert params.terminal_speed_m_s(5.0, 0.45) / params.terminal_speed_m_s(5.0) == pytest.approx(math.sqrt(0.30 / 0.45))
+    ratio = params.terminal_speed_m_s(5.0, 0.45) / params.terminal_speed_m_s(5.0)
+    assert ratio == pytest.approx(math.sqrt(0.30 / 0.45))
 
 
 def test_slope_table_energy_balance_without_drag():

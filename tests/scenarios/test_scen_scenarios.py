@@ -80,7 +80,8 @@ end_m_s = 10.0
 acceleration_m_s2 = 0.5""", """kind = "up_down"
 start_m_s = 13.8
 turn_m_s = 14.6
-acceleration_m_s2 = 0.01""") + "\n[sweep]\naccelerations_m_s2 = [0.01, 0.1]\nonset_fraction = 0.8\nquasi_static_duration_s = 100\n"
+acceleration_m_s2 = 0.01""") + ("\n[sweep]\naccelerations_m_s2 = [0.01, 0.1]\nonset_fraction = 0.8\n"
+                                  "quasi_static_duration_s = 100\n")
 
 
 def test_sweep_section_options(tmp_path):

@@ -120,7 +120,8 @@ def run_cli(argv, capsys):
     (["sweep", "monte-carlo", "--confidence", "1.5"], r"--confidence: got 1.5; must lie in \(0, 1\)"),
     (["sweep", "monte-carlo", "--uncertainty", "k_beta=gauss:0.1"], r"--uncertainty: .*'normal' or 'uniform'"),
     (["sweep", "tyre-sensitivity", "--peak-factor", "1.2"], r"--peak-factor: got 1.2; must lie in \(0, 1\)"),
-    (["sweep", "tyre-sensitivity", "--hopf-speeds", "5:1:0.1"], r"--hopf-speeds: malformed range '5:1:0.1'; expected START:STOP:STEP with STOP >= START"),
+    (["sweep", "tyre-sensitivity", "--hopf-speeds", "5:1:0.1"],
+     r"--hopf-speeds: malformed range '5:1:0.1'; expected START:STOP:STEP with STOP >= START"),
 ])
 def test_sweep_cli_bad_input_is_one_line_value_error(argv, match, capsys):
     with pytest.raises(ValueError, match=match) as info:
