@@ -45,12 +45,14 @@ def one_line(text: str) -> str:
     return "; ".join(part.strip() for part in str(text).strip().splitlines() if part.strip())
 
 
+_SUBCOMMANDS = {"scenario_command": "subcommand", "study": "study", "command": "command"}  # dest -> field
+
+
 def _argparse_message(message: str) -> str:
     """argparse's own wording in the field: problem; allowed form."""
     m = re.match(r"argument (\S+?)(?:/\S+)?: (.*)", message)
     field, rest = (m.group(1), m.group(2)) if m else ("", message)
-    if field in ("command", "study", "scenario_command"):
-        field = "command"
+    field = _SUBCOMMANDS.get(field, field)
     rules = (
         (r"invalid (float|int) value: (.*)", lambda g: (f"{g[1]} is not a number",
                                                       "expected " + ("an integer" if g[0] == "int" else "a number"))),
@@ -58,7 +60,7 @@ def _argparse_message(message: str) -> str:
         (r"expected one argument", lambda g: ("expected one argument", "give a value after the option")),
         (r"not allowed with argument (.*)", lambda g: (f"not allowed with {g[0]}", "give one of the two")),
         (r"the following arguments are required: (.*)",
-         lambda g: (None, f"{g[0]}: missing; required")),
+         lambda g: (None, f"{_SUBCOMMANDS.get(g[0], g[0])}: missing; required (see --help)")),
         (r"unrecognized arguments: (.*)", lambda g: (None, f"{g[0]}: unrecognized argument; see --help")),
         (r"ambiguous option: (\S+) could match (.*)", lambda g: (None, f"{g[0]}: ambiguous option; one of {g[1]}")),
     )
