@@ -422,6 +422,8 @@ def entry(value: float, unit: str, source: str, sig: int = 5) -> str:
 
 
 def toml_text(r: dict) -> str:
+    """The bike file's text: one `add` per TOML entry, in the order of the file, with its unit and
+    source. Long by design (~100 lines, one per entry): it reads like the file it writes."""
     p, rear, ff = r["p"], r["rear"], r["front_frame"]
     post = r["post"]
     lines = []
