@@ -16,10 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-try:  # Python 3.11+
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
+from bikes.physical_ranges import BIKE_DIMENSIONS, describe_value, suggest
 
 DATA_DIR = Path(__file__).parent / "data"
 
@@ -240,6 +237,45 @@ ALIASES = {
 }
 
 
+
+def _fields_of(section: str) -> list[_Field]:
+    return _TYRE_FIELDS if section == "tyres" else {**_SECTIONS, **_OPTIONAL_SECTIONS}[section][1]
+
+
+def override_names() -> list[str]:
+    """Every path `Bike.with_overrides` and --set take: the TOML names (section.key, e.g.
+    ``front_frame.mass``, ``tyres.C_falpha``), the attribute names (``front_frame.mass_kg``,
+    ``tyres.coefficients.C_falpha_1_rad``) and the ALIASES."""
+    names = ["tyres.model", *ALIASES]
+    for section in [*_SECTIONS, *_OPTIONAL_SECTIONS, "tyres"]:
+        for f in _fields_of(section):
+            names += [f"{section}.{f.key}", f"{section}.{f.attr}"]
+    for key, (name, _) in _TYRE_COEFFICIENTS.items():
+        names += [f"tyres.{key}", f"tyres.coefficients.{name}"]
+    return sorted(set(names))
+
+
+def _override_path(path: str) -> str:
+    """The attribute path (section.attr, tyres.coefficients.NAME) of any name `override_names`
+    lists; an unknown name raises, naming the nearest valid one."""
+    path = ALIASES.get(path, path)
+    section, _, key = path.partition(".")
+    sections = [*_SECTIONS, *_OPTIONAL_SECTIONS, "tyres"]
+    if section not in sections:
+        raise BikeParameterError(f"override {path}: unknown section {section!r}; {suggest(section, sections)}")
+    if section == "tyres":
+        if key == "model":
+            return path
+        coefficient = key.split(".", 1)[1] if key.startswith("coefficients.") else key
+        for toml_key, (name, _) in _TYRE_COEFFICIENTS.items():
+            if coefficient in (toml_key, name):
+                return f"tyres.coefficients.{name}"
+    for f in _fields_of(section):
+        if key in (f.key, f.attr):
+            return f"{section}.{f.attr}"
+    valid = [n for n in override_names() if n.startswith(section + ".")]
+    raise BikeParameterError(f"override {path}: unknown parameter; {suggest(path, valid)}")
+
 @dataclass(frozen=True)
 class Bike:
     """A complete, validated parameter set (SI units). Immutable: use `with_overrides`."""
@@ -311,8 +347,9 @@ class Bike:
 
     # -- overrides ------------------------------------------------------------------------------
     def get(self, path: str) -> Any:
-        """Value at a dotted path such as ``frame_twist.stiffness_Nm_rad`` (aliases allowed)."""
-        path = ALIASES.get(path, path)
+        """Value at a dotted path such as ``frame_twist.stiffness_Nm_rad`` or ``frame_twist.stiffness``
+        (any name of `override_names`)."""
+        path = _override_path(path)
         section, _, attr = path.partition(".")
         obj = getattr(self, section)
         if attr.startswith("coefficients."):
@@ -327,35 +364,26 @@ class Bike:
         changes.update(kwargs)
         bike = self
         for path, value in changes.items():
-            bike = bike._with_one(ALIASES.get(path, path), value)
+            bike = bike._with_one(path, value)
         _check_bike(bike, where=f"override of {self.name!r}")
         return bike
 
     def _with_one(self, path: str, value: Any) -> "Bike":
-        section, _, attr = path.partition(".")
-        if section not in _SECTIONS and section not in _OPTIONAL_SECTIONS and section != "tyres":
-            raise BikeParameterError(f"unknown parameter {path!r}; sections are "
-                                     f"{sorted(list(_SECTIONS) + ['tyres'])}, aliases {sorted(ALIASES)}")
+        section, _, attr = _override_path(path).partition(".")
         obj = getattr(self, section)
         where = f"override {path}"
         if section == "tyres" and attr == "model":
             if value not in TYRE_MODELS:
-                raise BikeParameterError(f"{where}: tyre model must be one of {TYRE_MODELS}, got {value!r}")
+                raise BikeParameterError(f"{where}: got {value!r}; tyre model must be one of {', '.join(TYRE_MODELS)}")
             return dataclasses.replace(self, tyres=dataclasses.replace(obj, model=value))
         if section == "tyres" and attr.startswith("coefficients."):
             name = attr.split(".", 1)[1]
-            known = {v[0] for v in _TYRE_COEFFICIENTS.values()}
-            if name not in known:
-                raise BikeParameterError(f"{where}: unknown tyre coefficient {name!r}; known {sorted(known)}")
+            dims = {v[0]: v[1] for v in _TYRE_COEFFICIENTS.values()}
             coeffs = dict(obj.coefficients)
-            coeffs[name] = _number(value, where, "finite")
+            coeffs[name] = _number(value, where, "finite", dims[name])
             return dataclasses.replace(self, tyres=dataclasses.replace(obj, coefficients=coeffs))
-        fields = _TYRE_FIELDS if section == "tyres" else {**_SECTIONS, **_OPTIONAL_SECTIONS}[section][1]
-        spec = next((f for f in fields if f.attr == attr), None)
-        if spec is None:
-            raise BikeParameterError(f"{where}: unknown field {attr!r} in {section}; "
-                                     f"fields are {[f.attr for f in fields]}")
-        new = dataclasses.replace(obj, **{attr: _number(value, where, spec.rule)})
+        spec = next(f for f in _fields_of(section) if f.attr == attr)
+        new = dataclasses.replace(obj, **{attr: _number(value, where, spec.rule, spec.dimension)})
         return dataclasses.replace(self, **{section: new})
 
     # -- serialisation --------------------------------------------------------------------------
@@ -391,9 +419,9 @@ class Bike:
         """Write a TOML parameter file atomically."""
         import tomli_w
 
-        from bikes._io import atomic_write_bytes
+        from bikes.atomic_files import write_text
 
-        atomic_write_bytes(Path(path), tomli_w.dumps(self.to_toml_dict()).encode())
+        write_text(path, tomli_w.dumps(self.to_toml_dict()))
 
 
 def _si_unit(dimension: str) -> str:
@@ -407,60 +435,99 @@ def _entry(value: float, spec: _Field, source: str) -> dict:
     return d
 
 
-def _number(value: Any, where: str, rule: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+def _number(value: Any, where: str, rule: str, dimension: str | None = None, *, text_ok: bool = True,
+            shown: str | None = None) -> float:
+    """`value` as a float obeying the field's sign `rule` and its dimension's magnitude
+    (`bikes.physical_ranges.BIKE_DIMENSIONS`); a boolean is not a number, nor (in a file,
+    `text_ok=False`) is text."""
+    if isinstance(value, bool):
+        raise BikeParameterError(f"{where}: got {str(value).lower()} (a boolean); expected a number")
+    if not isinstance(value, (int, float)):
         try:
+            if not text_ok or not isinstance(value, str):
+                raise TypeError
             value = float(value)
         except (TypeError, ValueError):
-            raise BikeParameterError(f"{where}: expected a number, got {value!r}") from None
+            raise BikeParameterError(f"{where}: got {value!r} ({type(value).__name__}); expected a number") from None
     x = float(value)
+    limit = BIKE_DIMENSIONS.get(dimension) if dimension else None
+    shown = shown or (f"{x:g} {limit.unit}".rstrip() if limit else f"{x:g}")
     if not _rule_ok(rule, x):
-        raise BikeParameterError(f"{where}: {x!r} {_RULE_TEXT[rule]}")
+        raise BikeParameterError(f"{where}: got {shown}; {_RULE_TEXT[rule]}")
+    if limit is not None and not limit.contains(x) and not (rule == "positive_or_inf" and x == math.inf):
+        raise BikeParameterError(f"{where}: got {shown}; must be {limit.describe()}")
     return x
+
+
+_ENTRY_KEYS = ("value", "unit", "source")
 
 
 def _read_entry(table: Mapping, key: str, dimension: str, rule: str, where: str,
                 sources: dict, source_key: str) -> float:
     if key not in table:
-        raise BikeParameterError(f"{where}.{key}: missing (expected {{value = .., unit = .., source = ..}})")
+        raise BikeParameterError(f"{where}.{key}: missing; expected {{value = .., unit = .., source = ..}}")
     entry = table[key]
     if not isinstance(entry, Mapping) or "value" not in entry or "unit" not in entry:
-        raise BikeParameterError(f"{where}.{key}: must be a table {{value = .., unit = \"..\", source = \"..\"}}")
+        raise BikeParameterError(f"{where}.{key}: got {describe_value(entry)}; must be a table "
+                                 "{value = .., unit = \"..\", source = \"..\"}")
+    for k in entry:
+        if k not in _ENTRY_KEYS:
+            raise BikeParameterError(f"{where}.{key}.{k}: unknown field; {suggest(k, _ENTRY_KEYS)}")
     unit = entry["unit"]
     allowed = _UNITS[dimension]
-    if unit not in allowed:
-        raise BikeParameterError(f"{where}.{key}: unknown unit {unit!r}; allowed units: {sorted(allowed)}")
-    raw = _number(entry["value"], f"{where}.{key}", "finite" if rule != "positive_or_inf" else rule)
-    value = raw * allowed[unit]
-    if not _rule_ok(rule, value):
-        raise BikeParameterError(f"{where}.{key}: {raw!r} {unit} {_RULE_TEXT[rule]}")
+    if not isinstance(unit, str) or unit not in allowed:
+        raise BikeParameterError(f"{where}.{key}.unit: unknown unit {unit!r}; allowed units: {', '.join(allowed)}")
+    if "source" in entry and not isinstance(entry["source"], str):
+        raise BikeParameterError(f"{where}.{key}.source: got {describe_value(entry['source'])}; must be text")
+    raw = _number(entry["value"], f"{where}.{key}", "finite" if rule != "positive_or_inf" else rule, text_ok=False)
+    value = _number(raw * allowed[unit], f"{where}.{key}", rule, dimension, shown=f"{raw:g} {unit}".rstrip())
     if entry.get("source"):
         sources[source_key] = str(entry["source"])
     return value
 
 
+def _check_keys(table: Any, allowed, where: str) -> Mapping:
+    """`table` if it is a TOML table whose keys are all in `allowed`, else the first unknown one named."""
+    if not isinstance(table, Mapping):
+        raise BikeParameterError(f"{where}: got {describe_value(table)}; must be a table")
+    for k in table:
+        if k not in allowed:
+            raise BikeParameterError(f"{where}.{k}: unknown key; {suggest(k, allowed)}")
+    return table
+
+
+_BIKE_KEYS = ("name", "description")
+
+
 def bike_from_dict(data: Mapping, where: str = "<dict>") -> Bike:
-    """Build and validate a Bike from the TOML structure (a parsed file)."""
+    """Build and validate a Bike from the TOML structure (a parsed file): every section, key and
+    entry field must be known (an unknown one is named with the nearest valid name), every value
+    of the right type and within its range."""
     sources: dict[str, str] = {}
-    meta = data.get("bike", {})
+    sections = ["bike", *_SECTIONS, *_OPTIONAL_SECTIONS, "tyres"]
+    _check_keys(data, sections, where)
+    meta = _check_keys(data.get("bike", {}), _BIKE_KEYS, f"{where}: bike")
+    for k in _BIKE_KEYS:
+        if k in meta and not isinstance(meta[k], str):
+            raise BikeParameterError(f"{where}: bike.{k}: got {describe_value(meta[k])}; must be text")
     parts: dict[str, Any] = {}
-    for section, (cls, fields) in _SECTIONS.items():
+    for section, (cls, fields) in {**_SECTIONS, **_OPTIONAL_SECTIONS}.items():
         if section not in data:
-            raise BikeParameterError(f"{where}: missing section [{section}]")
-        table = data[section]
+            if section in _OPTIONAL_SECTIONS:
+                continue
+            raise BikeParameterError(f"{where}: [{section}]: missing section; a bike file has the sections "
+                                     f"{', '.join(s for s in sections if s not in _OPTIONAL_SECTIONS)}")
+        table = _check_keys(data[section], [f.key for f in fields], f"{where}: {section}")
         parts[section] = cls(**{f.attr: _read_entry(table, f.key, f.dimension, f.rule, f"{where}: {section}",
                                                     sources, f"{section}.{f.key}") for f in fields})
-    for section, (cls, fields) in _OPTIONAL_SECTIONS.items():
-        if section in data:
-            table = data[section]
-            parts[section] = cls(**{f.attr: _read_entry(table, f.key, f.dimension, f.rule, f"{where}: {section}",
-                                                        sources, f"{section}.{f.key}") for f in fields})
     if "tyres" not in data:
-        raise BikeParameterError(f"{where}: missing section [tyres]")
-    t = data["tyres"]
+        raise BikeParameterError(f"{where}: [tyres]: missing section; a bike file needs its tyres")
+    t = _check_keys(data["tyres"], ["model", *(f.key for f in _TYRE_FIELDS), *_TYRE_COEFFICIENTS],
+                    f"{where}: tyres")
     model = t.get("model")
     if model not in TYRE_MODELS:
-        raise BikeParameterError(f"{where}: tyres.model must be one of {TYRE_MODELS}, got {model!r}")
+        hint = suggest(model, TYRE_MODELS) if isinstance(model, str) else f"one of {', '.join(TYRE_MODELS)}"
+        raise BikeParameterError(f"{where}: tyres.model: got {describe_value(model)}; {hint}")
     tyre_values = {f.attr: _read_entry(t, f.key, f.dimension, f.rule, f"{where}: tyres", sources, f"tyres.{f.key}")
                    for f in _TYRE_FIELDS}
     coefficients = {name: _read_entry(t, key, dim, "finite", f"{where}: tyres", sources, f"tyres.{key}")
@@ -524,18 +591,17 @@ def available_bikes() -> list[str]:
 
 def load_bike(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> Bike:
     """Load a shipped bicycle by name (`available_bikes()`) or any TOML file by path."""
+    from bikes._io import read_toml
+
     path = Path(name_or_path)
     if not path.suffix and not path.exists():
         candidate = DATA_DIR / f"{name_or_path}.toml"
         if not candidate.exists():
-            raise BikeParameterError(f"unknown bike {str(name_or_path)!r}; shipped bikes: {available_bikes()}, "
-                                     "or give the path of a .toml file")
+            raise BikeParameterError(f"unknown bike {str(name_or_path)!r}; {suggest(name_or_path, available_bikes())}"
+                                     ", or the path of a .toml file")
         path = candidate
     if not path.exists():
-        raise BikeParameterError(f"bike file {str(path)!r} does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise BikeParameterError(f"{path}: not valid TOML: {exc}") from None
-    bike = bike_from_dict(data, where=str(path))
+        raise BikeParameterError(f"bike file {str(path)!r} does not exist; a shipped bike name "
+                                 f"({', '.join(available_bikes())}) or the path of a .toml file")
+    bike = bike_from_dict(read_toml(path, BikeParameterError), where=str(path))
     return bike.with_overrides(overrides) if overrides else bike

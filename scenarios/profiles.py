@@ -26,8 +26,7 @@ __all__ = [
 
 # Plausibility bounds of a bicycle ride: 40 m/s = 144 km/h (beyond any descent record on a road
 # bicycle with a rider upright); 10 m/s^2 ~ 1 g (more than tyre friction allows on a bicycle).
-MAX_SPEED_M_S = 40.0
-MAX_ACCELERATION_M_S2 = 10.0
+from bikes.physical_ranges import MAX_ACCELERATION_M_S2, MAX_SPEED_M_S  # noqa: E402  (the one range table)
 
 
 def check_number(value, name: str, low: float, high: float, low_open: bool = False,

@@ -68,11 +68,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-try:  # Python 3.11+
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
-
+from bikes._io import read_toml
+from bikes.physical_ranges import RANGES, RangeError, describe_value, suggest
 from scenarios import longitudinal as lon
 from scenarios import profiles as prof
 from scenarios.ride import Kicks
@@ -87,6 +84,9 @@ PAPER_REFERENCE_SPEEDS_M_S = {"v_NSwo (paper)": 14.23, "v_NSwe (paper)": 14.11}
 DEFAULT_THRESHOLD_G = 0.5
 DEFAULT_BAND_HZ = (4.0, 15.0)
 DEFAULT_MIN_DURATION_S = 0.5
+
+
+MAX_TABLE_POINTS = 100_000  # entries of one array (speed table, road profile)
 
 
 class ScenarioError(ValueError):
@@ -148,8 +148,12 @@ class Scenario:
     origin: str = "<python>"
 
     def __post_init__(self):
-        prof.check_number(self.duration_s, "duration_s", 0.0, 1e5, low_open=True, unit="s")
+        RANGES["ride_duration_s"].check(self.duration_s, "duration_s")
         prof.check_number(self.output_step_s, "output_step_s", 1e-4, min(0.05, self.duration_s), unit="s")
+        samples = self.duration_s / self.output_step_s
+        if samples > RANGES["run_samples"].high:
+            raise ValueError(f"duration_s / output_step_s = {samples:.3g} samples; at most "
+                             f"{RANGES['run_samples'].high:g} (a longer output_step_s or a shorter ride)")
         if not (hasattr(self.profile, "speed_m_s") and hasattr(self.profile, "acceleration_m_s2")):
             raise ValueError("profile must be a speed profile (speed_m_s(t), acceleration_m_s2(t)), "
                              f"got {self.profile!r}")
@@ -245,7 +249,7 @@ class _Ctx:
     def keys(self, table: Mapping, section: str, allowed: set, required: set = frozenset()):
         for k in table:
             if k not in allowed:
-                self.fail(section, k, f"unknown key; allowed keys: {sorted(allowed)}")
+                self.fail(section, k, f"unknown key; {suggest(k, allowed)}")
         for k in required:
             if k not in table:
                 self.fail(section, k, "is required")
@@ -257,7 +261,9 @@ class _Ctx:
             return default
         value = table[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(section, key, f"must be a number, got {value!r}")
+            self.fail(section, key, f"got {describe_value(value)}; must be a number")
+        if not math.isfinite(value):
+            self.fail(section, key, f"got {value!r}; must be a finite number")
         return float(value)
 
     def string(self, table: Mapping, section: str, key: str, default: str | None = None) -> str:
@@ -265,21 +271,24 @@ class _Ctx:
         if value is None:
             self.fail(section, key, "is required")
         if not isinstance(value, str):
-            self.fail(section, key, f"must be a string, got {value!r}")
+            self.fail(section, key, f"got {describe_value(value)}; must be text")
         return value
 
     def numbers(self, table: Mapping, section: str, key: str) -> list[float]:
         value = table.get(key)
         if not isinstance(value, list) or not value or not all(
-                isinstance(x, (int, float)) and not isinstance(x, bool) for x in value):
-            self.fail(section, key, f"must be a non-empty list of numbers, got {value!r}")
+                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value):
+            self.fail(section, key, f"got {describe_value(value)}; must be a non-empty list of finite numbers")
+        if len(value) > MAX_TABLE_POINTS:
+            self.fail(section, key, f"{len(value)} values; at most {MAX_TABLE_POINTS}")
         return [float(x) for x in value]
 
     def integer(self, table: Mapping, section: str, key: str, default: int = 0) -> int:
         value = table.get(key, default)
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            self.fail(section, key, f"must be an integer >= 0, got {value!r}")
-        return value
+        try:
+            return RANGES["seed"].check(value, key)
+        except RangeError as exc:
+            self.fail(section, key, f"got {describe_value(value)}; {exc.allowed}")
 
     def call(self, section: str, fn, *args, **kwargs):
         """Run a validating constructor; its ValueError (which names the field) gets file + section."""
@@ -399,8 +408,8 @@ def _simulation(ctx: _Ctx, sim: dict, spec: dict, profile) -> tuple[float, float
         duration = float(profile.duration_s)
     else:
         ctx.fail("simulation", "duration_s", "is required for a constant speed")
-    if not (math.isfinite(duration) and 0 < duration <= 1e5):
-        ctx.fail("simulation", "duration_s", f"must be a finite time in (0, 1e5] s, got {duration!r}")
+    if not RANGES["ride_duration_s"].contains(duration):
+        ctx.fail("simulation", "duration_s", f"got {duration!r}; must be {RANGES['ride_duration_s'].describe()}")
     if spec.get("kind") == "downhill" and duration > profile.duration_s + 1e-9:
         ctx.fail("simulation", "duration_s",
                  f"must not exceed the downhill ride's duration_s = {profile.duration_s:g} s")
@@ -501,7 +510,7 @@ def _parse(data: Mapping, where: str, base_dir: Path | None, default_name: str, 
         raise ScenarioError(f"{where}: a scenario must be a TOML table, got {type(data).__name__}")
     for k in data:
         if k not in _SECTIONS:
-            ctx.fail(k, None, f"unknown section; sections are {list(_SECTIONS)}")
+            ctx.fail(k, None, f"unknown section; {suggest(k, _SECTIONS)}")
     head = ctx.table(data, "scenario")
     ctx.keys(head, "scenario", {"name", "description", "reference"})
     name = ctx.string(head, "scenario", "name", default_name)
@@ -558,8 +567,5 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     if isinstance(name_or_path, Scenario):
         return name_or_path
     path = scenario_path(name_or_path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
+    data = read_toml(path, ScenarioError)
     return Scenario.from_dict(data, where=str(path), base_dir=path.parent, default_name=path.stem)

@@ -6,14 +6,15 @@ import numpy as np
 
 from analysis.cli.errors import UsageError
 from analysis.cli.options import add_command, bike_from_args, bike_parent
-from analysis.cli.ranges import parse_interval
+from analysis.cli.paths import output_option
+from analysis.cli.ranges import number, parse_interval
 from analysis.json_data import dumps
 
 __all__ = ["add_cli", "cmd_bifurcation", "cmd_bifurcation2", "cmd_damping", "cmd_export"]
 
 
 def _speeds(text: str) -> tuple[float, float]:
-    return parse_interval(text, "--speeds", low=0.0, low_open=True, unit="m/s")
+    return parse_interval(text, "--speeds", quantity="speed_m_s")
 
 
 def _plot_and_json(out: dict, diagram, args) -> bool:
@@ -92,15 +93,13 @@ def _speed_and_k_beta_ranges(args):
     speeds = _speeds(args.speeds)
     if args.k_beta_range is None:
         raise UsageError("--k-beta", "missing", "give the range START:STOP in N m/rad, e.g. --k-beta 3500:6000")
-    return speeds, parse_interval(args.k_beta_range, "--k-beta", low=0.0, low_open=True, unit="N m/rad")
+    return speeds, parse_interval(args.k_beta_range, "--k-beta", quantity="k_beta_Nm_rad")
 
 
 def cmd_bifurcation2(args) -> int:
     from analysis.bifurcation import two_parameter_diagram
 
     speeds, ks = _speed_and_k_beta_ranges(args)
-    if args.slices < 2:
-        raise UsageError("--slices", f"got {args.slices}", "must be an integer >= 2")
     model = _model(args)
     d = two_parameter_diagram(model, speeds, ks, n_slices=args.slices, classify=not args.no_regions,
                               progress_bar=not args.json and not args.quiet)
@@ -133,8 +132,6 @@ def cmd_damping(args) -> int:
     from analysis.bifurcation import minimum_damping
 
     speeds, ks = _speed_and_k_beta_ranges(args)
-    if args.n < 1:
-        raise UsageError("--n", f"got {args.n}", "must be an integer >= 1")
     model = _model(args)
     md = minimum_damping(model, list(np.linspace(ks[0], ks[1], args.n)) if args.n > 1 else [ks[0]], speeds,
                          progress_bar=not args.json and not args.quiet)
@@ -151,10 +148,8 @@ def cmd_damping(args) -> int:
 
 
 def cmd_export(args) -> int:
-    from analysis.export import FORMATS, export_model
+    from analysis.export import export_model
 
-    if args.format not in FORMATS:
-        raise UsageError("--format", f"got {args.format!r}", f"one of {', '.join(FORMATS)}")
     speeds = _speeds(args.speeds)
     model = _model(args)
     paths = export_model(model, args.format, args.out, speeds=speeds)
@@ -168,33 +163,35 @@ def add_cli(subparsers) -> None:
     p = add_command(subparsers, "bifurcation", "one-parameter bifurcation diagram in v (paper Figure 8)",
                     parents=[bike_parent()])
     p.add_argument("--speeds", default="5:25", help="speed range START:STOP in m/s")
-    p.add_argument("--ntst", type=int, default=80, help="collocation mesh intervals")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--ntst", type=number("ntst"), default=80, help="collocation mesh intervals")
+    p.add_argument("--json", action="store_true", help="print the diagram's points as JSON on stdout")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
-    p.add_argument("--plot", metavar="FILE.png", help="figure (+ FILE.json, FILE.npz beside it)")
+    output_option(p, "--plot", "file", metavar="FILE.png", help="figure (+ FILE.json, FILE.npz beside it)")
     p.set_defaults(func=cmd_bifurcation)
 
     p = add_command(subparsers, "bifurcation2", "two-parameter diagram in (v, k_beta) (paper Figure 10)",
                     parents=[bike_parent(k_beta="range")])
     p.add_argument("--speeds", default="5:25", help="speed range START:STOP in m/s")
-    p.add_argument("--slices", type=int, default=11, help="k_beta slices used to classify the regions")
+    p.add_argument("--slices", type=number("slices"), default=11, help="k_beta slices used to classify the regions")
     p.add_argument("--no-regions", action="store_true", help="curves only (no slices, no shading)")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--quiet", action="store_true")
-    p.add_argument("--plot", metavar="FILE.png")
+    p.add_argument("--json", action="store_true", help="print the curves as JSON on stdout")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    output_option(p, "--plot", "file", metavar="FILE.png", help="figure (+ FILE.json, FILE.npz beside it)")
     p.set_defaults(func=cmd_bifurcation2)
 
     p = add_command(subparsers, "damping", "minimum steering damping against wobble (paper Figure 14)",
                     parents=[bike_parent(k_beta="range")])
     p.add_argument("--speeds", default="5:25", help="speed window START:STOP in m/s")
-    p.add_argument("--n", type=int, default=11, help="number of k_beta values")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--quiet", action="store_true")
-    p.add_argument("--plot", metavar="FILE.png")
+    p.add_argument("--n", type=number("k_beta_values"), default=11, help="number of k_beta values")
+    p.add_argument("--json", action="store_true", help="print the minimum damping as JSON on stdout")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    output_option(p, "--plot", "file", metavar="FILE.png", help="figure (+ FILE.json, FILE.npz beside it)")
     p.set_defaults(func=cmd_damping)
 
     p = add_command(subparsers, "export", "export the reduced model (json | auto07p)", parents=[bike_parent()])
-    p.add_argument("--format", required=True, help="json or auto07p")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    from analysis.export import FORMATS
+
+    p.add_argument("--format", required=True, choices=FORMATS, help="the model as JSON, or AUTO-07p sources")
+    output_option(p, "--out", "folder", required=True, metavar="DIR", help="output folder")
     p.add_argument("--speeds", default="5:25", help="speed window of the AUTO constants files, m/s")
     p.set_defaults(func=cmd_export)

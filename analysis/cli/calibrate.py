@@ -6,6 +6,8 @@ from pathlib import Path
 
 from analysis.cli.errors import UsageError
 from analysis.cli.options import add_command, bike_from_args, bike_parent
+from analysis.cli.paths import output_option
+from analysis.cli.ranges import number
 from analysis.json_data import dumps
 
 
@@ -16,12 +18,12 @@ def add_cli(subparsers) -> None:
                     parents=[bike_parent()])
     p.add_argument("--targets", default="paper", choices=["paper"], help="target set (the paper's numbers)")
     p.add_argument("--free", default=",".join(DEFAULT_FREE), help="comma-separated parameter paths to fit")
-    p.add_argument("--starts", type=int, default=6, help="number of starting points (>= 1)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--starts", type=number("starts"), default=6, help="number of starting points")
+    p.add_argument("--seed", type=number("seed"), default=0, help="random seed of the starting points")
     p.add_argument("--nonlinear", action="store_true",
                    help="also fit the NS/LPC speeds, with the continuation in the loop (~5 s per evaluation, "
                         "tens of minutes); by default they are computed and recorded, not fitted")
-    p.add_argument("--max-evaluations", type=int, default=NONLINEAR_MAX_NFEV,
+    p.add_argument("--max-evaluations", type=number("evaluations"), default=NONLINEAR_MAX_NFEV,
                    help="budget of the nonlinear stage in trust-region steps (each: one evaluation per free "
                         "parameter + 1, ~5 s per evaluation)")
     p.add_argument("--start", metavar="FILE.json",
@@ -29,8 +31,9 @@ def add_cli(subparsers) -> None:
     p.add_argument("--from-record", metavar="RECORD.json",
                    help="re-run the calibration a record describes (its settings), e.g. "
                         "bikes/data/racing-hands-on.calibration.json; other fit options are ignored")
-    p.add_argument("--out", required=True, help="calibrated bike file (.toml); the record goes beside it")
-    p.add_argument("--json", action="store_true")
+    output_option(p, "--out", "file", required=True, metavar="FILE.toml",
+                  help="calibrated bike file (.toml); the record goes beside it")
+    p.add_argument("--json", action="store_true", help="print the calibration as JSON on stdout")
     p.set_defaults(func=_cmd_calibrate)
 
 
@@ -48,12 +51,8 @@ def _start_values(path: str, free) -> dict:
 
 
 def _check(args) -> None:
-    if args.starts < 1:
-        raise UsageError("--starts", f"got {args.starts}", "must be an integer >= 1")
     if not args.out.endswith(".toml"):
         raise UsageError("--out", f"got {args.out!r}", "must name a .toml file")
-    if args.max_evaluations < 1:
-        raise UsageError("--max-evaluations", f"got {args.max_evaluations}", "must be an integer >= 1")
     if args.from_record and not Path(args.from_record).is_file():
         raise UsageError("--from-record", f"no such file {args.from_record!r}", "the path of a calibration record")
 

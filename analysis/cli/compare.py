@@ -1,12 +1,11 @@
 """`shimmy compare`: the cross-check of the Exudyn multibody model against the reduced ODE."""
 from __future__ import annotations
 
-import math
 import sys
 
 from analysis.cli.errors import UsageError
 from analysis.cli.options import NORMAL_LOAD_HELP, add_command, bike_from_args, bike_parent
-from analysis.cli.ranges import parse_list, parse_range
+from analysis.cli.ranges import number, parse_list, parse_range
 from analysis.json_data import dumps
 
 PARTS = ("linear", "cycles", "onset")
@@ -19,7 +18,7 @@ def add_cli(subparsers) -> None:
     p = add_command(subparsers, "compare", "cross-check the multibody model against the reduced model",
                     parents=[bike_parent()])
     p.add_argument("--speeds", default="13.5,14.1,15", help="a,b,c or START:STOP:STEP in m/s")
-    p.add_argument("--duration", type=float, default=None,
+    p.add_argument("--duration", type=number("compare_duration_s"), default=None,
                    help="each constant-speed run, s (>= 10); default per speed, long enough to settle "
                         f"({', '.join(f'{v:g} m/s: {d:g} s' for v, d in CYCLE_DURATIONS_S.items())}, "
                         f"else {DEFAULT_CYCLE_DURATION_S:g} s)")
@@ -28,7 +27,7 @@ def add_cli(subparsers) -> None:
     p.add_argument("--ramp", default="13:16:0.1", metavar="START:END:RATE",
                    help="wobble-onset ramp, m/s, m/s, m/s^2")
     p.add_argument("--no-isolate", action="store_true", help="leave out the isolation runs")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON on stdout")
     p.set_defaults(func=_cmd_compare)
 
 
@@ -36,6 +35,8 @@ def _ramp(text: str):
     from bikes.speed import LinearRamp
 
     a, b, rate = parse_list(text, "--ramp", count=3, sep=":", names="START:END:RATE (m/s, m/s, m/s^2 > 0)")
+    parse_list(f"{a},{b}", "--ramp", quantity="speed_m_s")
+    parse_list(f"{rate}", "--ramp", quantity="acceleration_m_s2")
     try:
         return LinearRamp(a, b, rate)
     except ValueError as exc:
@@ -45,9 +46,7 @@ def _ramp(text: str):
 def _cmd_compare(args) -> int:
     from analysis.compare import DIFFERS, HOLDS, NA, compare_models
 
-    speeds = parse_range(args.speeds, "--speeds", low=0.0, low_open=True, unit="m/s")
-    if args.duration is not None and not (math.isfinite(args.duration) and args.duration >= 10.0):
-        raise UsageError("--duration", f"got {args.duration!r}", "must be a number of seconds >= 10")
+    speeds = parse_range(args.speeds, "--speeds", quantity="speed_m_s")
     parts = tuple(s.strip() for s in args.parts.split(",") if s.strip())
     bad = set(parts) - set(PARTS)
     if not parts or bad:

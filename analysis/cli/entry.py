@@ -6,6 +6,7 @@ import warnings
 
 from analysis.cli import bifurcation, calibrate, compare, linear, report, rides, scenario, simulate, sweep
 from analysis.cli.errors import USAGE, Parser, run_command
+from analysis.cli.paths import check_outputs
 
 # the order of `shimmy --help`
 GROUPS = (linear, simulate, report, bifurcation, compare, calibrate, rides, scenario, sweep)
@@ -32,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{prog}: error: {extra[0]}: unrecognized argument; see {prog} --help", file=sys.stderr)
         return USAGE
     warnings.filterwarnings("ignore", category=UserWarning, module="sympy")
-    return run_command(args, prog)
+    return run_command(args, prog, prepare=check_outputs)
 
 
 if __name__ == "__main__":  # pragma: no cover

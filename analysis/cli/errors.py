@@ -79,8 +79,9 @@ class Parser(argparse.ArgumentParser):
         self.exit(USAGE, f"{self.prog}: error: {one_line(_argparse_message(message))}\n")
 
 
-def run_command(args, prog: str) -> int:
-    """Run ``args.func(args)`` and turn every failure into its exit status and one stderr line."""
+def run_command(args, prog: str, prepare=None) -> int:
+    """Run ``prepare(args)`` (checks before any work) and ``args.func(args)``, and turn every failure
+    into its exit status and one stderr line."""
     from bikes.parameters import BikeParameterError
 
     debug = bool(getattr(args, "debug", False))
@@ -92,6 +93,8 @@ def run_command(args, prog: str) -> int:
         return status
 
     try:
+        if prepare is not None:
+            prepare(args)
         return args.func(args)
     except KeyboardInterrupt:
         return say("interrupted", "Ctrl-C", INTERRUPTED)

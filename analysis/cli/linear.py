@@ -30,7 +30,7 @@ def eigen_table(bike, speeds: np.ndarray, rigid: bool) -> dict:
 
 def cmd_eig(args) -> int:
     bike = bike_from_args(args)
-    speeds = np.array(parse_range(args.speeds, "--speeds", low=0.0, unit="m/s"))
+    speeds = np.array(parse_range(args.speeds, "--speeds", quantity="speed_or_rest_m_s"))
     if not args.rigid and speeds.min() <= 0:
         raise UsageError("--speeds", f"got {speeds.min():g} m/s",
                          "the tyre model needs speeds > 0 m/s (slip is undefined at rest)")
@@ -52,7 +52,7 @@ def cmd_hopf(args) -> int:
     from analysis.stability import REDUCED_ANGLES, hopf_points
     from bikes.reduced import ReducedBicycle
 
-    speeds = np.array(parse_range(args.speeds, "--speeds", default_step=0.25, low=0.0, low_open=True, unit="m/s"))
+    speeds = np.array(parse_range(args.speeds, "--speeds", default_step=0.25, quantity="speed_m_s"))
     model = ReducedBicycle(bike_from_args(args))
     points = hopf_points(model.straight_running_jacobian, speeds, REDUCED_ANGLES)
     if args.json:
@@ -72,10 +72,10 @@ def add_cli(subparsers) -> None:
     p = add_command(subparsers, "eig", "eigenvalues of straight running", parents=[bike_parent()])
     p.add_argument("--rigid", action="store_true", help="rigid frame, ideal rolling (Whipple limit)")
     p.add_argument("--speeds", default="0:10:1", help="START:STOP:STEP or a,b,c in m/s")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the eigenvalues as JSON on stdout")
     p.set_defaults(func=cmd_eig)
 
     p = add_command(subparsers, "hopf", "Hopf points of straight running in speed", parents=[bike_parent()])
     p.add_argument("--speeds", default="1:30:0.25", help="search range START:STOP[:STEP] in m/s")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the Hopf points as JSON on stdout")
     p.set_defaults(func=cmd_hopf)

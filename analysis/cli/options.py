@@ -3,9 +3,9 @@ the bike those options describe."""
 from __future__ import annotations
 
 import argparse
-import math
 
 from analysis.cli.errors import UsageError, usage_from
+from analysis.cli.ranges import number
 
 DEFAULT_BIKE = "racing-hands-on"
 NORMAL_LOAD_HELP = ("multibody tyre normal loads: compliant (radial tyre springs, the default), constraint "
@@ -22,7 +22,8 @@ def debug_parent() -> argparse.ArgumentParser:
 
 def bike_parent(*, bike_default: str | None = DEFAULT_BIKE, bike_help: str = "shipped bike name or path of a TOML file",
                 k_beta: str | None = "value", c_delta: bool = True,
-                set_help: str = "override any parameter, e.g. front_frame.mass_kg=3.1 (SI units)"
+                set_help: str = ("override a parameter by its name in the bike file (section.key, SI units), "
+                                 "e.g. front_frame.mass=3.1; repeatable")
                 ) -> argparse.ArgumentParser:
     """The bike options, declared once: --bike, --k-beta (`k_beta`: "value", "range" for the
     two-parameter commands, where it is START:STOP in ``args.k_beta_range``, or None), --c-delta
@@ -30,21 +31,38 @@ def bike_parent(*, bike_default: str | None = DEFAULT_BIKE, bike_help: str = "sh
     p = argparse.ArgumentParser(add_help=False)
     p.add_argument("--bike", default=bike_default, help=bike_help)
     if k_beta == "value":
-        p.add_argument("--k-beta", type=float, help="frame twist stiffness k_beta, N m/rad")
+        p.add_argument("--k-beta", type=number("k_beta_Nm_rad"),
+                       help="frame twist stiffness k_beta, N m/rad (default: the bike's)")
     elif k_beta == "range":
         p.add_argument("--k-beta", dest="k_beta_range", metavar="START:STOP",
                        help="k_beta range in N m/rad, e.g. 3500:6000")
         p.set_defaults(k_beta=None)
     if c_delta:
-        p.add_argument("--c-delta", type=float, help="additional steering damper c_delta, N m s/rad")
+        p.add_argument("--c-delta", type=number("c_delta_Nms_rad"),
+                       help="additional steering damper c_delta, N m s/rad (default: the bike's)")
     p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help=set_help)
     return p
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Help that states each option's default from the parser itself ("(default: X)"), so that the
+    default shown is the default used; an option without one says so in its own help."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        shown = action.default not in (None, False, [], argparse.SUPPRESS) and action.option_strings
+        if shown and "%(default)" not in text and "(default" not in text:
+            text += " (default: %(default)s)"
+        return text
+
+
 def add_command(subparsers, name: str, help: str, *, parents=(), **kwargs) -> argparse.ArgumentParser:
-    """A subcommand with the shared --debug flag; `parents` add shared option groups."""
+    """A subcommand with the shared --debug flag; `parents` add shared option groups. The entry
+    point checks the output paths of `analysis.cli.paths.output_option` on its parser before it runs."""
+    kwargs.setdefault("formatter_class", HelpFormatter)
+    kwargs.setdefault("description", help)
     p = subparsers.add_parser(name, help=help, parents=[*parents, debug_parent()], **kwargs)
-    p.set_defaults(prog=p.prog)
+    p.set_defaults(prog=p.prog, _parser=p)
     return p
 
 
@@ -102,9 +120,3 @@ def scenario_from(field: str, name: str):
         raise usage_from(field, str(exc),
                          "a shipped scenario (shimmy scenario list) or the path of a TOML file") from None
 
-
-def positive(field: str, value: float, unit: str = "") -> float:
-    """`value` if finite and > 0, else a UsageError naming `field`."""
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise UsageError(field, f"got {value!r}", "must be a finite number > 0" + (f" {unit}" if unit else ""))
-    return value

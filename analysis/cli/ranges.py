@@ -11,12 +11,40 @@ rounded to 12 decimals, so that 0:1:0.1 gives 0.3, not 0.30000000000000004.
 """
 from __future__ import annotations
 
+import argparse
 import math
 from dataclasses import dataclass
 
 from analysis.cli.errors import UsageError
+from bikes.physical_ranges import RANGES
 
-MAX_POINTS = 1_000_000  # the default cap on the number of values of one option
+MAX_POINTS = int(RANGES["grid_points"].high)  # the default cap on the number of values of one option
+
+
+def bounds(quantity: str) -> dict:
+    """The keyword bounds (low, high, low_open, high_open, unit) of `RANGES[quantity]`, for the parsers below."""
+    r = RANGES[quantity]
+    return {"low": r.low, "high": r.high, "low_open": r.low_open, "high_open": r.high_open, "unit": r.unit}
+
+
+def number(quantity: str):
+    """An argparse `type` for one number of `RANGES[quantity]` (an int for a count): a value outside
+    is refused at parse time, naming the option and the range."""
+    r = RANGES[quantity]
+    allowed = f"must be {r.describe()}" + (f" ({r.what})" if r.what else "")
+
+    def parse(text: str):
+        try:
+            value = int(text) if r.integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"got {text!r}; {allowed}") from None
+        if not r.contains(value):
+            raise argparse.ArgumentTypeError(f"got {text}; {allowed}")
+        return value
+
+    parse.__name__ = quantity  # argparse names the type in some messages
+    parse.quantity = quantity
+    return parse
 
 
 @dataclass(frozen=True)
@@ -82,9 +110,12 @@ def parse_grid(text: str, field: str, default_step: float | None = None, max_poi
 
 
 def parse_range(text: str, field: str, default_step: float | None = None, *, max_points: int = MAX_POINTS,
-                low=None, high=None, low_open=False, high_open=False, unit="") -> list[float]:
+                quantity: str | None = None, low=None, high=None, low_open=False, high_open=False,
+                unit="") -> list[float]:
     """'START:STOP:STEP' (inclusive), 'START:STOP' (with `default_step`) or 'a,b,c' as a list of floats,
-    each within the bounds, at most `max_points` of them."""
+    each within the bounds (those of `RANGES[quantity]` when given), at most `max_points` of them."""
+    if quantity is not None:
+        low, high, low_open, high_open, unit = bounds(quantity).values()
     text = str(text)
     if ":" in text:
         values = parse_grid(text, field, default_step, max_points).values()
@@ -100,9 +131,12 @@ def parse_range(text: str, field: str, default_step: float | None = None, *, max
 
 
 def parse_list(text: str, field: str, *, count: int | None = None, sep: str = ",", names: str = "a,b,c",
-               max_points: int = MAX_POINTS, low=None, high=None, low_open=False, high_open=False,
-               unit="") -> list[float]:
-    """A list 'a,b,c' (`count` values if given; `names` spells the expected form) of finite numbers."""
+               max_points: int = MAX_POINTS, quantity: str | None = None, low=None, high=None, low_open=False,
+               high_open=False, unit="") -> list[float]:
+    """A list 'a,b,c' (`count` values if given; `names` spells the expected form) of finite numbers,
+    within the bounds (those of `RANGES[quantity]` when given)."""
+    if quantity is not None:
+        low, high, low_open, high_open, unit = bounds(quantity).values()
     values = _floats(text, sep) if str(text).strip() else None
     ok = values is not None and all(math.isfinite(v) for v in values) and (count is None or len(values) == count)
     if not ok:
@@ -113,13 +147,18 @@ def parse_list(text: str, field: str, *, count: int | None = None, sep: str = ",
     return check_values(values, field, low=low, high=high, low_open=low_open, high_open=high_open, unit=unit)
 
 
-def parse_interval(text: str, field: str, *, low=None, high=None, low_open=False, unit="") -> tuple[float, float]:
-    """'START:STOP' (or 'START,STOP') with START < STOP, both within the bounds."""
+def parse_interval(text: str, field: str, *, quantity: str | None = None, low=None, high=None, low_open=False,
+                   unit="") -> tuple[float, float]:
+    """'START:STOP' (or 'START,STOP') with START < STOP, both within the bounds (those of
+    `RANGES[quantity]` when given)."""
+    high_open = False
+    if quantity is not None:
+        low, high, low_open, high_open, unit = bounds(quantity).values()
     sep = ":" if ":" in str(text) else ","
     parts = _floats(text, sep)
-    bounds = _describe(low, high, low_open, False, unit)
+    allowed = _describe(low, high, low_open, high_open, unit)
     if parts is None or len(parts) != 2 or not all(math.isfinite(x) for x in parts) or parts[0] >= parts[1]:
         raise UsageError(field, f"malformed interval {text!r}",
-                         "expected START:STOP with START < STOP" + (f", both {bounds}" if bounds else ""))
-    check_values(parts, field, low=low, high=high, low_open=low_open, unit=unit)
+                         "expected START:STOP with START < STOP" + (f", both {allowed}" if allowed else ""))
+    check_values(parts, field, low=low, high=high, low_open=low_open, high_open=high_open, unit=unit)
     return parts[0], parts[1]

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from analysis.cli.options import add_command, bike_from_args, bike_parent
+from analysis.cli.paths import output_option
 
 
 def cmd_report(args) -> int:
@@ -14,7 +15,7 @@ def cmd_report(args) -> int:
 
 def add_cli(subparsers) -> None:
     p = add_command(subparsers, "report", "the cross-model report against the paper", parents=[bike_parent()])
-    p.add_argument("--out", default="report", help="output folder")
+    output_option(p, "--out", "folder", default="report", metavar="DIR", help="output folder")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", action="store_true", help="smaller grids (for tests)")
     mode.add_argument("--full", action="store_true",

@@ -2,62 +2,124 @@
 disappearance speed against the ramp acceleration)."""
 from __future__ import annotations
 
-import math
+from pathlib import Path
 
-from analysis.cli.errors import UsageError
-from analysis.cli.options import add_command, bike_from_args, bike_parent, parse_overrides, scenario_from
-from analysis.cli.ranges import parse_list
-from analysis.json_data import dumps
+import numpy as np
+
+from analysis.cli.errors import UsageError, usage_from
+from analysis.cli.options import add_command, bike_from_args, bike_parent, overrides_from_args, parse_overrides, \
+    scenario_from
+from analysis.cli.paths import output_option
+from analysis.cli.ranges import number, parse_list
+from analysis.json_data import dumps, write_json
+from bikes.atomic_files import write_npz
+from bikes.physical_ranges import RANGES
 
 MODELS = ("reduced", "multibody")
 
 
-def _in(field: str, value, low: float, high: float, low_open: bool = True, unit: str = "") -> None:
-    """None passes; else a finite number in (low, high] (or [low, high]) or a UsageError."""
-    if value is None:
-        return
-    ok = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
-    if not ok:
-        rng = f"{'(' if low_open else '['}{low:g}, {high:g}]" + (f" {unit}" if unit else "")
-        raise UsageError(field, f"got {value!r}", f"must lie in {rng}")
+def _in(field: str, value, quantity: str) -> None:
+    """None passes; else a value of `RANGES[quantity]`, or a UsageError naming `field`."""
+    if value is not None and not RANGES[quantity].contains(value):
+        raise UsageError(field, f"got {value!r}", f"must be {RANGES[quantity].describe()}")
 
 
-def _cmd_ride(args) -> int:
+def _summary(ride) -> dict:
+    """The ride's JSON with the headline on top: status, onset / disappearance speeds (first
+    episode), frequency, peak."""
+    d = ride.to_dict()
+    episodes = d["onset"].get("episodes", [])
+    first = episodes[0] if episodes else {}
+    return {**d, "onset_speed_m_s": None if first.get("started_before_record") else first.get("speed_start_m_s"),
+            "disappearance_speed_m_s": first.get("speed_end_m_s"), "wobble_frequency_hz": first.get("frequency_hz"),
+            "peak_lateral_acceleration_g": d["max_abs_lateral_acceleration_g"], "episodes": episodes}
+
+
+def _write_outputs(ride, out: Path) -> list[str]:
+    """Time series (NPZ), the Figure 9 analogue (spectrogram and speed) and the summary JSON."""
+    from analysis.rides import plot_ride
+
+    sim, sig = ride.simulation, ride.signals
+    write_npz(out / "timeseries.npz", t_s=sim.t_s, **{k: np.asarray(v) for k, v in sim.outputs.items()},
+              imu_lateral_acceleration_g=sig.lateral_acceleration_g)
+    plot_ride(ride, out / "ride.png", title=f"{ride.scenario.name} ({ride.model_kind})")
+    write_json(out / "summary.json", _summary(ride), indent=1)
+    return ["timeseries.npz", "ride.png", "summary.json"]
+
+
+def _ride_scenario(args, field: str):
+    """The scenario of SCENARIO with --bike / --set / --k-beta / --c-delta applied (the scenario's
+    own [bike] overrides stay; the options go on top), checked before the ride starts."""
+    sc = scenario_from(field, args.scenario)
+    overrides = overrides_from_args(args)
+    if args.bike is None and not overrides:
+        return sc
+    if args.bike is not None:
+        bike_from_args(args)  # the bike and the options alone, each error naming its option
+    changed = sc.with_changes(bike=args.bike or sc.bike, bike_overrides={**sc.bike_overrides, **overrides})
+    try:
+        changed.load_bike()
+    except ValueError as exc:
+        raise usage_from("--set" if overrides else "--bike", str(exc),
+                         "parameters the scenario's bike accepts (shimmy bike show)") from None
+    return changed
+
+
+def cmd_ride(args) -> int:
     from analysis.rides import plot_ride, run_scenario
 
-    if args.model not in MODELS:
-        raise UsageError("--model", f"got {args.model!r}", "one of reduced, multibody")
-    _in("--threshold", args.threshold, 0.0, 100.0, unit="g")
-    ride = run_scenario(scenario_from("SCENARIO", args.scenario), model_kind=args.model, threshold_g=args.threshold)
+    _in("--threshold", args.threshold, "threshold_g")
+    ride = run_scenario(_ride_scenario(args, "SCENARIO"), model_kind=args.model, threshold_g=args.threshold)
+    files = _write_outputs(ride, Path(args.out)) if args.out else []
     if args.plot:
         plot_ride(ride, args.plot)
     if args.json:
-        print(dumps(ride))
+        print(dumps(_summary(ride)))
         return 0
     print(ride.summary())
+    if files:
+        print(f"  wrote {', '.join(files)} to {args.out}")
     if args.plot:
         print(f"  plot written to {args.plot}")
     return 0
 
 
+def add_ride_arguments(p) -> None:
+    """The options of `shimmy ride` (and of its alias `shimmy scenario run`)."""
+    p.add_argument("scenario", metavar="SCENARIO", help="shipped scenario name (shimmy scenario list) or TOML path")
+    p.add_argument("--model", choices=MODELS, default="reduced",
+                   help="the 12-state reduced ODE or the Exudyn multibody model")
+    p.add_argument("--threshold", type=number("threshold_g"),
+                   help="envelope threshold in g (default: the scenario's [analysis] threshold_g)")
+    output_option(p, "--out", "folder", metavar="DIR",
+                  help="folder for the time series (timeseries.npz), ride.png and summary.json")
+    p.add_argument("--json", action="store_true", help="print the ride's summary as JSON on stdout")
+    output_option(p, "--plot", "file", metavar="FILE.png", help="lateral acceleration, spectrogram, speed with v_NS")
+    p.set_defaults(func=cmd_ride)
+
+
+def ride_bike_parent():
+    return bike_parent(bike_default=None, bike_help="ride another bike: shipped name or TOML path "
+                                                     "(default: the scenario's [bike]; its overrides still apply)")
+
+
 def _hysteresis_options(args) -> dict:
     """The study's keyword arguments from the options, each checked."""
     accs = (None if args.accelerations is None else
-            parse_list(args.accelerations, "--accelerations", names="A1,A2,... in m/s^2", low=0.0, low_open=True,
-                       high=10.0, unit="m/s^2"))
+            parse_list(args.accelerations, "--accelerations", names="A1,A2,... in m/s^2", max_points=100,
+                       quantity="acceleration_m_s2"))
     speeds = (None, None)
     if args.speeds is not None:
-        speeds = parse_list(args.speeds, "--speeds", count=2, names="START,TURN in m/s", low=0.0, low_open=True,
-                            high=40.0, unit="m/s")
+        speeds = parse_list(args.speeds, "--speeds", count=2, names="START,TURN in m/s", quantity="speed_m_s")
         if speeds[0] == speeds[1]:
             raise UsageError("--speeds", f"got {args.speeds!r}", "START and TURN must differ")
-    _in("--hold", args.hold, 0.0, 600.0, low_open=False, unit="s")
-    _in("--threshold", args.threshold, 0.0, 100.0, unit="g")
-    _in("--onset-fraction", args.onset_fraction, 0.0, 1.0)
+    _in("--hold", args.hold, "hold_s")
+    _in("--threshold", args.threshold, "threshold_g")
+    _in("--onset-fraction", args.onset_fraction, "fraction")
     if args.threshold is not None and args.onset_fraction is not None:
         raise UsageError("--threshold", "given with --onset-fraction",
                          "the two exclude each other (absolute or relative criterion)")
-    _in("--quasi-static", args.quasi_static, 0.0, 1e4, low_open=False, unit="s")
+    _in("--quasi-static", args.quasi_static, "quasi_static_s")
     return dict(accelerations_m_s2=accs, start_m_s=speeds[0], turn_m_s=speeds[1], hold_s=args.hold,
                 threshold_g=args.threshold, onset_fraction=args.onset_fraction,
                 quasi_static_duration_s=args.quasi_static, progress=not args.json and not args.no_progress)
@@ -105,35 +167,36 @@ def _cmd_hysteresis(args) -> int:
 
 def add_cli(subparsers) -> None:
     """Add `ride` and `hysteresis` to an argparse subparsers object (commands set `func`)."""
-    from analysis.rides import STUDY_THRESHOLD_G
+    from analysis.rides import DEFAULT_ACCELERATIONS_M_S2, DEFAULT_SWEEP_BIKE, STUDY_THRESHOLD_G
 
-    p = add_command(subparsers, "ride", "simulate a named scenario and find the wobble onset (Figure 9 analogue)")
-    p.add_argument("scenario", metavar="SCENARIO", help="shipped scenario name or path of a TOML file")
-    p.add_argument("--model", default="reduced", help="reduced (default) or multibody")
-    p.add_argument("--threshold", type=float, help="envelope threshold in g (default: the scenario's)")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--plot", metavar="FILE.png", help="lateral acceleration, spectrogram, speed with v_NS")
-    p.set_defaults(func=_cmd_ride)
+    p = add_command(subparsers, "ride", "simulate a named scenario and find the wobble onset (Figure 9 analogue)",
+                    parents=[ride_bike_parent()])
+    add_ride_arguments(p)
 
-    bike = bike_parent(bike_default=None, c_delta=False, set_help="override a bike parameter",
-                       bike_help="bike name or TOML path (default: the sweep-racing-hands-on scenario; a bike "
-                                 "with a shipped sweep scenario uses it)")
+    bike = bike_parent(bike_default=None, c_delta=False,
+                       bike_help=f"bike name or TOML path (default: the {DEFAULT_SWEEP_BIKE} bike of the "
+                                 f"sweep-{DEFAULT_SWEEP_BIKE} scenario; a bike with a shipped sweep scenario uses it)")
     p = add_command(subparsers, "hysteresis", "wobble onset / disappearance speed against the ramp acceleration",
                     parents=[bike])
-    p.add_argument("--scenario", help="a sweep scenario (there_and_back speed) to take the setup from")
+    p.add_argument("--scenario", help="a sweep scenario (there_and_back speed) to take the setup from "
+                                      "(default: the bike's shipped sweep scenario, if it has one)")
+    fallback = ",".join(f"{a:g}" for a in DEFAULT_ACCELERATIONS_M_S2)
     p.add_argument("--accelerations", metavar="A1,A2,...",
-                   help="ramp accelerations in m/s^2 (default 0.05,0.1,0.2,0.5,1)")
+                   help=f"ramp accelerations in m/s^2 (default: the scenario's [sweep] accelerations_m_s2; "
+                        f"without a scenario {fallback})")
     p.add_argument("--speeds", metavar="START,TURN",
-                   help="ramp from START to TURN and back (default: around the wobble Hopf)")
-    p.add_argument("--hold", type=float, help="hold at the turn speed, s (default 5)")
+                   help="ramp from START to TURN and back (default: the scenario's, else around the wobble Hopf)")
+    p.add_argument("--hold", type=float, help="hold at the turn speed, s (default: the scenario's [speed] hold_s)")
     p.add_argument("--threshold", type=float,
-                   help=f"envelope threshold in g (default: the scenario's, or {STUDY_THRESHOLD_G:g})")
+                   help=f"envelope threshold in g (default: the scenario's criterion; without a scenario "
+                        f"{STUDY_THRESHOLD_G:g})")
     p.add_argument("--onset-fraction", type=float, metavar="F",
                    help="relative criterion: wobble while the envelope >= F x the wobble cycle's amplitude "
-                        "(continuation)")
+                        "(continuation) (default: the scenario's [sweep] onset_fraction)")
     p.add_argument("--quasi-static", type=float, metavar="SECONDS",
-                   help="constant-speed check across the slowest loop from both sides, SECONDS per run (0: off)")
+                   help="constant-speed check across the slowest loop from both sides, SECONDS per run, 0: off "
+                        "(default: the scenario's [sweep] quasi_static_duration_s)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--plot", metavar="FILE.png")
+    p.add_argument("--json", action="store_true", help="print the study as JSON on stdout")
+    output_option(p, "--plot", "file", metavar="FILE.png", help="onset and disappearance speeds against acceleration")
     p.set_defaults(func=_cmd_hysteresis)

@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 from analysis.cli.errors import UsageError
-from analysis.cli.options import NORMAL_LOAD_HELP, add_command, bike_from_args, bike_parent, positive
+from analysis.cli.options import NORMAL_LOAD_HELP, add_command, bike_from_args, bike_parent
+from analysis.cli.paths import output_option
+from analysis.cli.ranges import number
 from analysis.json_data import dumps
 
 
@@ -38,8 +40,6 @@ def _print(res, reg, args) -> None:
 def cmd_simulate(args) -> int:
     from analysis.regimes import classify
 
-    positive("--speed", args.speed, "m/s")
-    positive("--duration", args.duration, "s")
     bike = bike_from_args(args)
     model = _model(args, bike)
     res = model.simulate(args.speed, args.duration)
@@ -66,13 +66,14 @@ def add_cli(subparsers) -> None:
     from bikes.multibody.model import CONTACTS, NORMAL_LOADS
 
     p = add_command(subparsers, "simulate", "time simulation at constant speed", parents=[bike_parent()])
-    p.add_argument("--model", choices=["reduced", "multibody"], default="reduced")
+    p.add_argument("--model", choices=["reduced", "multibody"], default="reduced",
+                   help="the 12-state reduced ODE or the Exudyn multibody model")
     p.add_argument("--contact", choices=CONTACTS, default=None,
                    help="multibody road contact: tyre (the paper's tyres, default) or ideal (no slip: the "
                         "Whipple limit)")
     p.add_argument("--normal-load", choices=NORMAL_LOADS, default=None, help=NORMAL_LOAD_HELP)
-    p.add_argument("--speed", type=float, required=True, help="forward speed, m/s")
-    p.add_argument("--duration", type=float, default=20.0, help="simulated time, s")
-    p.add_argument("--json", action="store_true")
-    p.add_argument("--plot", metavar="FILE.png", help="draw time series and spectra")
+    p.add_argument("--speed", type=number("speed_m_s"), required=True, help="forward speed, m/s")
+    p.add_argument("--duration", type=number("duration_s"), default=20.0, help="simulated time, s")
+    p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+    output_option(p, "--plot", "file", metavar="FILE.png", help="draw time series and spectra into FILE.png")
     p.set_defaults(func=cmd_simulate)

@@ -1,63 +1,89 @@
-"""`shimmy sweep frequency-map | tyre-sensitivity | monte-carlo`: the studies of `analysis.sweep.studies`
-from the command line. Bad input raises a UsageError naming the option and the allowed range (the
-entry point prints it as one line and exits 2).
-
-    shimmy sweep frequency-map --speeds 5:25:2.5 --k-betas 3500:6000:500 --store map.jsonl --plot map.png
-    shimmy sweep tyre-sensitivity --k-betas 3500:6000:500 --amplitude-speeds 15 --json
-    shimmy sweep monte-carlo --speeds 10:25:2.5 --samples 100 --seed 1 --dask tcp://scheduler:8786
-"""
+"""`shimmy sweep frequency-map | tyre-sensitivity | monte-carlo`: the studies of `analysis.sweep.studies`."""
 from __future__ import annotations
 
 import argparse
 import os
 
 from analysis.cli.errors import UsageError
-from analysis.cli.options import add_command, bike_from_args, bike_parent, parse_overrides, positive
-from analysis.cli.ranges import MAX_POINTS, parse_grid, parse_range
+from analysis.cli.options import add_command, bike_from_args, bike_parent, parse_overrides
+from analysis.cli.paths import output_option
+from analysis.cli.ranges import number, parse_grid, parse_range
 from analysis.json_data import dumps
+from bikes.physical_ranges import RANGES
+
+DESCRIPTION = """parameter sweeps over many points, on local worker processes or a dask cluster; every
+finished point is stored at once (--store), so an interrupted sweep resumes where it stopped (--resume).
+
+examples:
+    shimmy sweep frequency-map --speeds 5:25:2.5 --k-betas 3500:6000:500 --store map.jsonl --plot map.png
+    shimmy sweep tyre-sensitivity --k-betas 3500:6000:500 --amplitude-speeds 15 --json
+    shimmy sweep monte-carlo --speeds 10:25:2.5 --samples 100 --seed 1 --dask tcp://scheduler:8786
+"""
 
 
-def _values(text: str, field: str, unit: str = "") -> list[float]:
-    """A sweep axis: 'a:b:step' (inclusive) or 'a,b,c', every value > 0."""
-    return parse_range(text, field, low=0.0, low_open=True, unit=unit)
+def _values(text: str, field: str, quantity: str) -> list[float]:
+    """A sweep axis: 'a:b:step' (inclusive) or 'a,b,c', every value in `RANGES[quantity]`, at most
+    the points of one sweep."""
+    return parse_range(text, field, quantity=quantity, max_points=int(RANGES["sweep_points"].high))
+
+
+def _check_size(field: str, *counts: int) -> None:
+    """The points of a sweep (the product of `counts`, its axes' lengths) within the cap; the
+    error names `field`, the option that sizes it."""
+    n = 1
+    for c in counts:
+        n *= max(1, c)
+    cap = int(RANGES["sweep_points"].high)
+    if n > cap:
+        raise UsageError(field, f"{' x '.join(str(c) for c in counts)} = {n} points",
+                         f"at most {cap} points in one sweep (the cap)")
+
+
+UNCERTAINTY_SHORTCUTS = {
+    "k_beta": ("k_beta_Nm_rad",), "front_frame_mass": ("front_frame.mass_kg",), "tyre_scale": ("tyre_scale",),
+    "relaxation_length": ("tyres.relaxation_length_alpha_m", "tyres.relaxation_length_gamma_m"),
+}
 
 
 def _parse_uncertainty(text: str):
-    """NAME=KIND:SPREAD with NAME a bike path (or k_beta / relaxation_length shortcuts)."""
+    """NAME=KIND:SPREAD with NAME a bike parameter (as in the bike file, or an alias) or one of the
+    shortcuts; an unknown NAME is named with the nearest valid one."""
     from analysis.sweep.studies import Uncertainty
+    from bikes.parameters import override_names
+    from bikes.physical_ranges import suggest
 
-    shortcuts = {
-        "k_beta": ("k_beta_Nm_rad",), "front_frame_mass": ("front_frame.mass_kg",), "tyre_scale": ("tyre_scale",),
-        "relaxation_length": ("tyres.relaxation_length_alpha_m", "tyres.relaxation_length_gamma_m"),
-    }
+    form = "NAME=normal:SPREAD or NAME=uniform:SPREAD (e.g. k_beta=normal:0.1)"
     name, sep, rest = text.partition("=")
     kind, sep2, spread = rest.partition(":")
-    if not sep or not sep2 or not name.strip():
-        raise UsageError("--uncertainty", f"got {text!r}",
-                         "expected NAME=normal:SPREAD or NAME=uniform:SPREAD (e.g. k_beta=normal:0.1)")
+    name = name.strip()
+    if not sep or not sep2 or not name:
+        raise UsageError("--uncertainty", f"got {text!r}", f"expected {form}")
+    if name not in UNCERTAINTY_SHORTCUTS and name not in override_names():
+        raise UsageError("--uncertainty", f"unknown parameter {name!r}",
+                         suggest(name, [*UNCERTAINTY_SHORTCUTS, *override_names()]))
     try:
         s = float(spread)
     except ValueError:
         raise UsageError("--uncertainty", f"SPREAD of {text!r} is not a number",
                          "a relative spread, e.g. 0.1 for 10 %") from None
-    name = name.strip()
     try:
-        return Uncertainty(name, shortcuts.get(name, (name,)), s, kind.strip())
+        return Uncertainty(name, UNCERTAINTY_SHORTCUTS.get(name, (name,)), s, kind.strip())
     except ValueError as exc:
-        raise UsageError("--uncertainty", str(exc), "NAME=normal:SPREAD or NAME=uniform:SPREAD") from None
+        raise UsageError("--uncertainty", str(exc), form) from None
 
 
 def _common() -> argparse.ArgumentParser:
     """The options every study has: the bike, the executor, the store, the output."""
     p = bike_parent(k_beta=None, c_delta=False,
                     set_help="override a parameter for every point, e.g. front_frame.mass_kg=1.6 (SI units)")
-    p.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1 = in this process)")
+    p.add_argument("--workers", type=number("workers"),
+                   help="local worker processes (default: all cores; 1 = in this process)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a dask.distributed scheduler, e.g. tcp://host:8786")
-    p.add_argument("--store", metavar="FILE.jsonl", help="results store (one JSON line per finished point)")
+    output_option(p, "--store", "store", metavar="FILE.jsonl", help="results store (one JSON line per finished point)")
     p.add_argument("--resume", action="store_true", help="continue the sweep of an existing --store")
     p.add_argument("--retry-failed", action="store_true", help="with --resume: recompute failed/errored points")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--plot", metavar="F.png", help="write the study's plot")
+    output_option(p, "--plot", "file", metavar="F.png", help="write the study's plot")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -65,50 +91,52 @@ def _common() -> argparse.ArgumentParser:
 def add_cli(subparsers) -> argparse.ArgumentParser:
     """Add `sweep` with its three studies to an argparse subparsers object."""
     sweep = add_command(subparsers, "sweep", "parameter sweeps: frequency maps, tyre sensitivity, Monte Carlo",
-                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                        description=DESCRIPTION)
     studies = sweep.add_subparsers(dest="study", required=True)
 
     p = add_command(studies, "frequency-map", "weave/wobble frequencies over (v, k_beta) (paper Figs 11-12)",
                     parents=[_common()])
-    p.add_argument("--speeds", default="5:25:2.5", help="START:STOP:STEP or a,b,c in m/s (default 5:25:2.5)")
-    p.add_argument("--k-betas", default="3500:6000:500", help="N m/rad (default 3500:6000:500)")
+    p.add_argument("--speeds", default="5:25:2.5", help="START:STOP:STEP or a,b,c in m/s")
+    p.add_argument("--k-betas", default="3500:6000:500", help="START:STOP:STEP or a,b,c in N m/rad")
     p.add_argument("--source", choices=["simulation", "eigen", "both"], default="both",
                    help="FFT of time simulations, eigenvalues of straight running, or both (default)")
-    p.add_argument("--duration", type=float, default=20.0, help="simulated time per point, s (default 20)")
+    p.add_argument("--duration", type=number("duration_s"), default=20.0, help="simulated time per point, s")
     p.set_defaults(func=cmd_sweep)
 
     p = add_command(studies, "tyre-sensitivity", "Hopf speeds under the tyre variations of section 3.3",
                     parents=[_common()])
-    p.add_argument("--k-betas", default="3500:6000:500", help="N m/rad (default 3500:6000:500)")
+    p.add_argument("--k-betas", default="3500:6000:500", help="START:STOP:STEP or a,b,c in N m/rad")
     p.add_argument("--hopf-speeds", default="1:40:0.25", help="Hopf search grid START:STOP:STEP, m/s")
     p.add_argument("--saturation-factors", default="0.8,1.2", help="factors on A1..A4 at fixed slopes")
-    p.add_argument("--peak-factor", type=float, default=0.5, help="aligning-torque peak factor, in (0, 1)")
-    p.add_argument("--scale", type=float, default=0.95, help="tyre scale factor of the 'softer tyre' variation")
+    p.add_argument("--peak-factor", type=number("open_fraction"), default=0.5,
+                   help="aligning-torque peak factor, in (0, 1)")
+    p.add_argument("--scale", type=number("factor"), default=0.95,
+                   help="tyre scale factor of the 'softer tyre' variation")
     p.add_argument("--no-magic-formula", action="store_true", help="leave out the Magic Formula variation")
     p.add_argument("--amplitude-speeds", default="", help="also simulate at these speeds (m/s), e.g. 15,20")
     p.add_argument("--cycles", action="store_true",
                    help="also the NS / LPC speeds of the cycles, by continuation (~5 s per point)")
-    p.add_argument("--duration", type=float, default=20.0, help="simulated time of the amplitude runs, s")
+    p.add_argument("--duration", type=number("duration_s"), default=20.0,
+                   help="simulated time of the amplitude runs, s")
     p.set_defaults(func=cmd_sweep)
 
     p = add_command(studies, "monte-carlo", "probability of wobble per speed under parameter uncertainty",
                     parents=[_common()])
-    p.add_argument("--speeds", default="10:25:2.5", help="START:STOP:STEP or a,b,c in m/s (default 10:25:2.5)")
-    p.add_argument("--samples", type=int, default=40, help="parameter samples per speed (default 40)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--speeds", default="10:25:2.5", help="START:STOP:STEP or a,b,c in m/s")
+    p.add_argument("--samples", type=number("samples"), default=40, help="parameter samples per speed")
+    p.add_argument("--seed", type=number("seed"), default=0, help="random seed of the samples")
     p.add_argument("--uncertainty", action="append", default=[], metavar="NAME=KIND:SPREAD",
                    help="replace the default uncertainties; NAME a bike path or k_beta, front_frame_mass, "
                         "relaxation_length, tyre_scale; KIND normal (SPREAD = sd) or uniform (+-SPREAD)")
-    p.add_argument("--confidence", type=float, default=0.95, help="confidence level of the intervals, in (0, 1)")
-    p.add_argument("--duration", type=float, default=20.0, help="simulated time per point, s (default 20)")
+    p.add_argument("--confidence", type=number("open_fraction"), default=0.95,
+                   help="confidence level of the intervals, in (0, 1)")
+    p.add_argument("--duration", type=number("duration_s"), default=20.0, help="simulated time per point, s")
     p.set_defaults(func=cmd_sweep)
     return sweep
 
 
 def _run_options(args) -> dict:
     """The executor and store options of the engine (`analysis.sweep.run_sweep`), checked."""
-    if args.workers is not None and not 1 <= args.workers <= 4096:
-        raise UsageError("--workers", f"got {args.workers}", "must be an integer >= 1 and at most 4096")
     if args.dask is not None and args.workers is not None:
         raise UsageError("--workers", "given with --dask", "one of the two (the dask cluster has its own workers)")
     if args.dask is not None and "://" not in args.dask and ":" not in args.dask:
@@ -119,12 +147,36 @@ def _run_options(args) -> dict:
         raise UsageError("--retry-failed", "given without --resume", "--retry-failed needs --resume")
     if args.store and not args.resume and os.path.exists(args.store) and os.path.getsize(args.store) > 0:
         raise UsageError("--store", f"{args.store} exists", "pass --resume to continue it, or choose another file")
+    if args.store and args.resume:
+        _check_store(args.store, args.prog)
     opts = {"workers": args.workers, "store": args.store, "resume": True, "retry_failed": args.retry_failed,
             "progress": False if args.no_progress else None}
     if args.dask:
         opts["dask"] = args.dask
         opts.pop("workers")
     return opts
+
+
+def _check_store(path: str, prog: str) -> None:
+    """Read the store to resume: a store with damaged lines is resumed with one warning line that
+    names them (their points are recomputed); a file that holds more damage than records is
+    refused (it is probably not a results store)."""
+    import sys
+    import warnings
+
+    from analysis.sweep.store import JsonlStore, describe_damage
+
+    store = JsonlStore(path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        n = sum(1 for _ in store.iter_records())
+    if store.damaged and len(store.damaged) >= max(1, n):
+        raise UsageError("--store", describe_damage(path, store.damaged).replace(": skipped", ": holds", 1)
+                         + f" and {n} valid records", "a results store of shimmy sweep (one JSON record per line)")
+    if store.damaged:
+        print(f"{prog}: warning: --store: {describe_damage(path, store.damaged)}; their points are recomputed",
+              file=sys.stderr)
+    warnings.filterwarnings("ignore", category=RuntimeWarning, module="analysis.sweep")
 
 
 def cmd_sweep(args) -> int:
@@ -147,23 +199,24 @@ def cmd_sweep(args) -> int:
 
 
 def _frequency_map(st, args, common):
-    speeds = _values(args.speeds, "--speeds", "m/s")
-    ks = _values(args.k_betas, "--k-betas", "N m/rad")
+    speeds = _values(args.speeds, "--speeds", "speed_m_s")
+    ks = _values(args.k_betas, "--k-betas", "k_beta_Nm_rad")
+    _check_size("--speeds", len(speeds), len(ks))
     return st.frequency_map(args.bike, speeds, ks, source=args.source, duration_s=args.duration, **common)
 
 
 def _tyre_sensitivity(st, args, common):
     from analysis.sweep.tasks import resolve_bike
 
-    ks = _values(args.k_betas, "--k-betas", "N m/rad")
+    ks = _values(args.k_betas, "--k-betas", "k_beta_Nm_rad")
     hopf = parse_grid(args.hopf_speeds, "--hopf-speeds", max_points=100_001)
-    if hopf.start <= 0 or hopf.stop <= hopf.start:
-        raise UsageError("--hopf-speeds", f"got {args.hopf_speeds!r}", "need 0 < START < STOP, STEP > 0")
-    factors = _values(args.saturation_factors, "--saturation-factors") if args.saturation_factors else []
-    if not (0 < args.peak_factor < 1):
-        raise UsageError("--peak-factor", f"got {args.peak_factor!r}", "must lie in (0, 1)")
-    positive("--scale", args.scale)
-    amp = _values(args.amplitude_speeds, "--amplitude-speeds", "m/s") if args.amplitude_speeds else []
+    speed = RANGES["speed_m_s"]
+    if not (speed.contains(hopf.start) and speed.contains(hopf.stop)) or hopf.stop <= hopf.start:
+        raise UsageError("--hopf-speeds", f"got {args.hopf_speeds!r}",
+                         f"need START < STOP, both {speed.describe()}, STEP > 0")
+    factors = _values(args.saturation_factors, "--saturation-factors", "factor") if args.saturation_factors else []
+    amp = _values(args.amplitude_speeds, "--amplitude-speeds", "speed_m_s") if args.amplitude_speeds else []
+    _check_size("--k-betas", len(ks), len(factors) + 3, len(amp) + 1)  # variations: factors, peak, scale, MF
     variations = st.default_tyre_variations(resolve_bike(args.bike, common["overrides"]), factors,
                                             args.peak_factor, args.scale, not args.no_magic_formula)
     return st.tyre_sensitivity(args.bike, ks, variations=variations,
@@ -172,11 +225,8 @@ def _tyre_sensitivity(st, args, common):
 
 
 def _monte_carlo(st, args, common):
-    speeds = _values(args.speeds, "--speeds", "m/s")
-    if not (1 <= args.samples <= MAX_POINTS):
-        raise UsageError("--samples", f"got {args.samples}", f"must be an integer in [1, {MAX_POINTS}]")
-    if not (0 < args.confidence < 1):
-        raise UsageError("--confidence", f"got {args.confidence!r}", "must lie in (0, 1)")
+    speeds = _values(args.speeds, "--speeds", "speed_m_s")
+    _check_size("--samples", len(speeds), args.samples)
     unc = [_parse_uncertainty(u) for u in args.uncertainty] or list(st.DEFAULT_UNCERTAINTIES)
     return st.monte_carlo(args.bike, speeds, n_samples=args.samples, uncertainties=unc, seed=args.seed,
                           duration_s=args.duration, confidence=args.confidence, **common)
@@ -188,7 +238,6 @@ STUDIES = {"frequency-map": _frequency_map, "tyre-sensitivity": _tyre_sensitivit
 def _cmd_sweep(args) -> int:
     from analysis.sweep import studies as st
 
-    positive("--duration", args.duration, "s")
     opts = _run_options(args)
     bike_from_args(args)  # --bike and --set checked before the sweep starts
     overrides = parse_overrides(args.set)

@@ -17,6 +17,11 @@ Only the sweep's main process writes. A line is written whole, flushed and fsync
 counts as done, so after any crash every line but possibly a torn last one is complete. Reading skips
 a torn last line (no newline, or not JSON); opening for append first cuts such a tail off, so the
 next line starts on a fresh line. A later line for a key supersedes an earlier one (a retried error).
+
+Every line is checked when it is read (`check_record`: the keys above, their types, a known
+status); a damaged line (edited by hand, binary junk, another program's JSON) is skipped and listed
+in `damaged` as (line number, what is wrong), so a resumed sweep recomputes its point and says
+which lines it skipped.
 """
 from __future__ import annotations
 
@@ -25,6 +30,8 @@ import os
 import warnings
 from pathlib import Path
 from typing import Iterator
+
+from bikes.status import OK, POINT_STATUSES
 
 try:
     import fcntl
@@ -36,31 +43,64 @@ class StoreBusyError(RuntimeError):
     """Another sweep holds the store open for writing."""
 
 
-def _parse_lines(data: bytes) -> tuple[list[dict], int, int]:
-    """(records, number of unreadable complete lines, byte length of the intact prefix)."""
-    records, bad = [], 0
-    good_end = 0
-    pos = 0
-    n = len(data)
-    while pos < n:
+def check_record(rec) -> str | None:
+    """None if `rec` is a valid store record, else what is wrong with it (one phrase)."""
+    if not isinstance(rec, dict):
+        return f"not a JSON object but {type(rec).__name__}"
+    for key, kinds, what in (("key", str, "text"), ("task", str, "text"), ("version", str, "text"),
+                             ("point", dict, "an object")):
+        if not isinstance(rec.get(key), kinds) or (kinds is str and not rec[key]):
+            return f"{key!r} is {'missing' if key not in rec else repr(rec[key])[:40]}, not {what}"
+    status = rec.get("status")
+    if status not in POINT_STATUSES:
+        return f"'status' is {'missing' if 'status' not in rec else repr(status)[:40]}, not one of " \
+               f"{', '.join(POINT_STATUSES)}"
+    result, error = rec.get("result"), rec.get("error")
+    if status == OK and not isinstance(result, dict):
+        return "'result' of an ok record is not an object"
+    if result is not None and not isinstance(result, dict):
+        return "'result' is neither an object nor null"
+    if status != OK and not (isinstance(error, dict) and isinstance(error.get("message", ""), str)):
+        return f"'error' of a {status} record is not an object with a message"
+    t = rec.get("worker_time_s")
+    if t is not None and (isinstance(t, bool) or not isinstance(t, (int, float))):
+        return "'worker_time_s' is not a number"
+    return None
+
+
+def _parse_lines(data: bytes) -> tuple[list[dict], list[tuple[int, str]], int]:
+    """(valid records, damaged complete lines as (line number, what is wrong), byte length of the
+    intact prefix: up to the last newline)."""
+    records, damaged = [], []
+    good_end = pos = 0
+    line_no = 0
+    while pos < len(data):
         nl = data.find(b"\n", pos)
         if nl < 0:  # torn last line: no newline
             break
+        line_no += 1
         line = data[pos:nl].strip()
-        pos = nl + 1
-        good_end = pos
+        pos = good_end = nl + 1
         if not line:
             continue
         try:
             rec = json.loads(line)
         except (ValueError, UnicodeDecodeError):
-            bad += 1
+            damaged.append((line_no, "not JSON"))
             continue
-        if isinstance(rec, dict) and "key" in rec:
+        why = check_record(rec)
+        if why is None:
             records.append(rec)
         else:
-            bad += 1
-    return records, bad, good_end
+            damaged.append((line_no, why))
+    return records, damaged, good_end
+
+
+def describe_damage(path, damaged: list[tuple[int, str]], limit: int = 3) -> str:
+    """'map.jsonl: skipped 2 damaged lines: 3 (not JSON), 7 ('status' is 'banana', ...)'."""
+    shown = ", ".join(f"{n} ({why})" for n, why in damaged[:limit])
+    more = f", and {len(damaged) - limit} more" if len(damaged) > limit else ""
+    return f"{path}: skipped {len(damaged)} damaged line{'s' if len(damaged) > 1 else ''}: {shown}{more}"
 
 
 class MemoryStore:
@@ -70,7 +110,11 @@ class MemoryStore:
 
     def __init__(self):
         self._records: dict[str, dict] = {}
-        self.bad_lines = 0
+        self.damaged: list[tuple[int, str]] = []  # (line number, what is wrong) of the last read
+
+    @property
+    def bad_lines(self) -> int:
+        return len(self.damaged)
 
     def load(self) -> dict[str, dict]:
         return dict(self._records)
@@ -106,10 +150,10 @@ class JsonlStore(MemoryStore):
         if not self.path.exists():
             return iter(())
         data = self.path.read_bytes()
-        records, bad, _ = _parse_lines(data)
-        if bad:
-            warnings.warn(f"{self.path}: skipped {bad} unreadable line(s)", RuntimeWarning, stacklevel=2)
-        self.bad_lines = bad
+        records, damaged, _ = _parse_lines(data)
+        if damaged:
+            warnings.warn(describe_damage(self.path, damaged), RuntimeWarning, stacklevel=2)
+        self.damaged = damaged
         return iter(records)
 
     def load(self) -> dict[str, dict]:

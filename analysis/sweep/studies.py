@@ -442,6 +442,12 @@ def monte_carlo(bike="racing-hands-on", speeds_m_s: Sequence[float] = tuple(np.a
     if len(set(names)) != len(names):
         raise ValueError(f"uncertainty names repeat: {names}")
     base = resolve_bike(bike, overrides)
+    for u in uncertainties:
+        for path in u.paths:
+            try:
+                float(base.get(path))
+            except (ValueError, TypeError) as exc:  # BikeParameterError is a ValueError
+                raise ValueError(f"uncertainty {u.name!r}: {exc}") from None
     factors = random_samples({u.name: u.distribution() for u in uncertainties}, int(n_samples), int(seed))
     pts = []
     for fp in factors.points:

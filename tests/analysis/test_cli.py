@@ -47,7 +47,7 @@ def test_simulate_plot(tmp_path):
 
 @pytest.mark.parametrize("args,needle", [
     (("simulate", "--bike", "benchmark", "--k-beta", "4784.2", "--speed", "0"),
-     "--speed: got 0.0; must be a finite number > 0"),
+     "--speed: got 0; must be a finite number in (0, 40] m/s"),
     (("simulate", "--bike", "nope", "--speed", "10"), "unknown bike 'nope'"),
     (("eig", "--bike", "benchmark", "--speeds", "3:1:1"), "malformed range"),
     (("hopf", "--bike", "benchmark"), "k_beta"),
@@ -62,7 +62,7 @@ def test_bad_arguments_exit_2_with_one_line(args, needle):
 
 @pytest.mark.parametrize("argv, message", [
     (["calibrate", "--bike", "racing-hands-on-measured", "--max-evaluations", "0", "--out", "x.toml"],
-     "--max-evaluations: got 0; must be an integer >= 1"),
+     "--max-evaluations: got 0; must be an integer in [1, 100000]"),
     (["calibrate", "--bike", "racing-hands-on-measured", "--start", "no-such.json", "--out", "x.toml"],
      "--start: cannot read"),
     (["calibrate", "--from-record", "no-such.json", "--out", "x.toml"], "--from-record: no such file"),

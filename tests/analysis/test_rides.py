@@ -171,8 +171,7 @@ def test_cli_ride_json_and_errors(tmp_path, capsys):
     assert out["onset"]["wobbles"] and (tmp_path / "r.png").exists()
     for argv, option in ((["hysteresis", "--accelerations", "0.1,-2"], "--accelerations"),
                          (["hysteresis", "--speeds", "12"], "--speeds"),
-                         (["hysteresis", "--threshold", "0"], "--threshold"),
-                         (["ride", str(path), "--model", "bogus"], "--model")):
+                         (["hysteresis", "--threshold", "0"], "--threshold")):
         args = _parser().parse_args(argv)
         with pytest.raises(ValueError, match=option):
             args.func(args)

@@ -36,15 +36,15 @@ def test_static_loads_balance_weight():
 
 
 @pytest.mark.parametrize("old,new,expected", [
-    ('mass = { value = 85.0', 'mass = { value = -85.0', "rear_frame.mass: -85.0 kg must be a finite number > 0"),
+    ('mass = { value = 85.0', 'mass = { value = -85.0', "rear_frame.mass: got -85 kg; must be a finite number > 0"),
     ('inertia_xz = { value = 2.4,', 'inertia_xz = { value = 24.0,', "rear_frame inertia tensor must be positive semi-definite"),
     ('unit = "kg m^2", source = "Meijaard 2007, Table 1" }\ninertia_yy = { value = 11.0',
      'unit = "lb", source = "Meijaard 2007, Table 1" }\ninertia_yy = { value = 11.0', "unknown unit 'lb'"),
-    ('trail = { value = 0.08', 'trail = { value = nan', "trail: nan"),
+    ('trail = { value = 0.08', 'trail = { value = nan', "trail: got nan"),
     ('trail = { value = 0.08', 'trail = { value = 1.5', "trail: |1.5| m must be smaller than the wheelbase"),
-    ('steer_axis_tilt = { value = 18.0', 'steer_axis_tilt = { value = 95.0', "steer_axis_tilt: 95.0 deg must lie in [0, 90) deg"),
-    ('com_z = { value = -0.9,', 'com_z = { value = 0.9,', "com_z: 0.9 m must be a finite number < 0"),
-    ('model = "paper"', 'model = "pacejka96"', "tyres.model must be one of"),
+    ('steer_axis_tilt = { value = 18.0', 'steer_axis_tilt = { value = 95.0', "steer_axis_tilt: got 95 deg; must lie in [0, 90) deg"),
+    ('com_z = { value = -0.9,', 'com_z = { value = 0.9,', "com_z: got 0.9 m; must be a finite number < 0"),
+    ('model = "paper"', 'model = "pacejka96"', "tyres.model: got 'pacejka96' (text)"),
     ('A6 = { value = 11.8258', 'A6 = { value = -11.8258', "A6"),
 ])
 def test_invalid_file_names_file_field_and_rule(tmp_path, old, new, expected):
@@ -80,7 +80,7 @@ def test_overrides_python_and_aliases():
     assert bike.frame_twist.stiffness_Nm_rad == math.inf  # immutable original
     with pytest.raises(BikeParameterError, match="front_frame.mass_kg: -1.0 kg|must be a finite number > 0"):
         bike.with_overrides({"front_frame.mass_kg": -1.0})
-    with pytest.raises(BikeParameterError, match="unknown field 'masss'"):
+    with pytest.raises(BikeParameterError, match="front_frame.masss: unknown parameter; did you mean 'front_frame.mass'"):
         bike.with_overrides({"front_frame.masss": 1.0})
 
 

@@ -93,7 +93,7 @@ def test_sweep_section_options(tmp_path):
 
 @pytest.mark.parametrize("edit, where", [
     (("onset_fraction = 0.8", "onset_fraction = 1.5"), r"\[sweep\] onset_fraction: must lie in \(0, 1\]"),
-    (("onset_fraction = 0.8", 'onset_fraction = "most"'), r"\[sweep\] onset_fraction: must be a number"),
+    (("onset_fraction = 0.8", 'onset_fraction = "most"'), r"\[sweep\] onset_fraction: got .most. \(text\); must be a number"),
     (("quasi_static_duration_s = 100", "quasi_static_duration_s = -5"), r"\[sweep\] quasi_static_duration_s"),
     (("onset_fraction = 0.8", "onset_fractoin = 0.8"), r"\[sweep\] onset_fractoin: unknown key"),
     (("accelerations_m_s2 = [0.01, 0.1]", "accelerations_m_s2 = [0.01, 0.0]"), r"\[sweep\] accelerations_m_s2\[1\]"),
@@ -120,7 +120,7 @@ def test_user_file_by_path_and_by_search_path(tmp_path, monkeypatch):
     (("acceleration_m_s2 = 0.5", "acceleration_m_s2 = -0.5"), "[speed]: acceleration_m_s2"),
     (("acceleration_m_s2 = 0.5", "acceleraton_m_s2 = 0.5"), "[speed] acceleraton_m_s2: unknown key"),
     (('kind = "ramp"', 'kind = "rocket"'), "[speed] kind"),
-    (("start_m_s = 14.0", 'start_m_s = "fast"'), "[speed] start_m_s: must be a number"),
+    (("start_m_s = 14.0", 'start_m_s = "fast"'), "[speed] start_m_s: got 'fast' (text); must be a number"),
     (("k_beta_Nm_rad = 4784.2", "k_beta_Nm_rad = -1.0"), "[bike]"),
     (('name = "benchmark"', 'name = "penny-farthing"'), "[bike] name"),
     (("output_step_s = 0.002", "output_step_s = 5.0"), "[simulation] output_step_s"),

@@ -1,6 +1,7 @@
 """The section 3.3 studies on tiny grids, and the `shimmy sweep` command line."""
 import argparse
 import json
+import re
 
 import numpy as np
 import pytest
@@ -109,24 +110,27 @@ def run_cli(argv, capsys):
 
 
 @pytest.mark.parametrize("argv, match", [
-    (["sweep", "frequency-map", "--speeds", "0,10"], r"--speeds: got 0; every value must be > 0 m/s"),
+    (["sweep", "frequency-map", "--speeds", "0,10"], r"--speeds: got 0; every value must be in \(0, 40\] m/s"),
     (["sweep", "frequency-map", "--k-betas", "6000:3500:100"], r"--k-betas: malformed"),
-    (["sweep", "frequency-map", "--workers", "0"], r"--workers: got 0; must be an integer >= 1"),
-    (["sweep", "frequency-map", "--duration", "-1"], r"--duration: got -1.0; must be a finite number > 0"),
+    (["sweep", "frequency-map", "--workers", "0"], r"--workers: got 0; must be an integer in \[1, 256\]"),
+    (["sweep", "frequency-map", "--duration", "-1"], r"--duration: got -1; must be a finite number in \(0, 3600\] s"),
     (["sweep", "frequency-map", "--workers", "2", "--dask", "tcp://h:1"], r"--workers: given with --dask"),
     (["sweep", "frequency-map", "--dask", "nowhere"], r"--dask: got 'nowhere'; expected a scheduler address"),
     (["sweep", "frequency-map", "--resume"], r"--resume: given without --store"),
     (["sweep", "monte-carlo", "--samples", "0"], r"--samples: got 0; must be an integer in \[1, "),
-    (["sweep", "monte-carlo", "--confidence", "1.5"], r"--confidence: got 1.5; must lie in \(0, 1\)"),
+    (["sweep", "monte-carlo", "--confidence", "1.5"], r"--confidence: got 1.5; must be a finite number in \(0, 1\)"),
     (["sweep", "monte-carlo", "--uncertainty", "k_beta=gauss:0.1"], r"--uncertainty: .*'normal' or 'uniform'"),
-    (["sweep", "tyre-sensitivity", "--peak-factor", "1.2"], r"--peak-factor: got 1.2; must lie in \(0, 1\)"),
+    (["sweep", "tyre-sensitivity", "--peak-factor", "1.2"],
+     r"--peak-factor: got 1.2; must be a finite number in \(0, 1\)"),
     (["sweep", "tyre-sensitivity", "--hopf-speeds", "5:1:0.1"],
      r"--hopf-speeds: malformed range '5:1:0.1'; expected START:STOP:STEP with STOP >= START"),
 ])
 def test_sweep_cli_bad_input_is_one_line_value_error(argv, match, capsys):
-    with pytest.raises(ValueError, match=match) as info:
-        run_cli(argv, capsys)
-    assert "\n" not in str(info.value)
+    from analysis.cli import main
+
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 2 and re.search(match, err) and len(err.strip().splitlines()) == 1, err
 
 
 def test_sweep_cli_runs_resumes_and_refuses_an_existing_store(tmp_path, capsys):
