@@ -1,11 +1,13 @@
 """The `shimmy` parser, built from one module per command group, and `main`."""
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 import warnings
 
 from analysis.cli import bifurcation, calibrate, compare, linear, report, rides, scenario, simulate, sweep
-from analysis.cli.errors import USAGE, Parser, run_command
+from analysis.cli.errors import USAGE, Parser, Terminated, run_command
 from analysis.cli.paths import check_outputs
 
 # the order of `shimmy --help`
@@ -33,7 +35,26 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{prog}: error: {extra[0]}: unrecognized argument; see {prog} --help", file=sys.stderr)
         return USAGE
     warnings.filterwarnings("ignore", category=UserWarning, module="sympy")
-    return run_command(args, prog, prepare=check_outputs)
+    with _sigterm_as_interrupt():
+        return run_command(args, prog, prepare=check_outputs)
+
+
+class _sigterm_as_interrupt:
+    """SIGTERM raises `Terminated` in the main thread while a command runs (the handler before is
+    put back after), so that a terminated sweep stops its workers as Ctrl-C does."""
+
+    def __enter__(self):
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGTERM, _raise_terminated)
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGTERM, self.previous)
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated("SIGTERM")
 
 
 if __name__ == "__main__":  # pragma: no cover

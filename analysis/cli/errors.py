@@ -12,8 +12,17 @@ import re
 import sys
 import traceback
 
-USAGE, INTERNAL, INTERRUPTED = 2, 1, 130  # exit statuses
+USAGE, INTERNAL, INTERRUPTED, TERMINATED = 2, 1, 130, 143  # exit statuses
 DEBUG_HINT = "rerun with --debug for the traceback"
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C, so that the same cleanups run (a sweep stops
+    its pool, a file being written is left whole)."""
+
+
+def interrupted_status(exc: BaseException) -> int:
+    return TERMINATED if isinstance(exc, Terminated) else INTERRUPTED
 
 
 class UsageError(ValueError):
@@ -96,8 +105,8 @@ def run_command(args, prog: str, prepare=None) -> int:
         if prepare is not None:
             prepare(args)
         return args.func(args)
-    except KeyboardInterrupt:
-        return say("interrupted", "Ctrl-C", INTERRUPTED)
+    except KeyboardInterrupt as exc:
+        return say("interrupted", str(exc) or "Ctrl-C", interrupted_status(exc))
     except (UsageError, BikeParameterError, ValueError) as exc:
         return say("error", str(exc), USAGE)
     except OSError as exc:

@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from analysis.cli.errors import UsageError
+from analysis.cli.errors import UsageError, interrupted_status
 from analysis.cli.options import add_command, bike_from_args, bike_parent, parse_overrides
 from analysis.cli.paths import output_option
 from analysis.cli.ranges import number, parse_grid, parse_range
@@ -194,8 +194,8 @@ def cmd_sweep(args) -> int:
     except (SweepInterrupted, KeyboardInterrupt) as exc:
         where = (f"; the finished points are in {args.store}: rerun with --resume to continue" if args.store
                  else "; nothing was kept (no --store)")
-        print(f"shimmy sweep: interrupted: {str(exc) or 'Ctrl-C'}{where}", file=sys.stderr)
-        return 130 if isinstance(exc, KeyboardInterrupt) else 1
+        print(f"{args.prog}: interrupted: {str(exc) or 'Ctrl-C'}{where}", file=sys.stderr)
+        return interrupted_status(exc) if isinstance(exc, KeyboardInterrupt) else 1
 
 
 def _frequency_map(st, args, common):

@@ -34,8 +34,10 @@ def to_jsonable(value: Any) -> Any:
 
 def _save_npz(path, arrays: dict, meta: dict) -> None:
     """Write arrays plus a JSON metadata string to ``path`` (.npz)."""
+    from bikes.atomic_files import write_npz
+
     arrays = {k: np.asarray(v) for k, v in arrays.items() if v is not None}
-    np.savez_compressed(path, meta_json=np.array(json.dumps(to_jsonable(meta))), **arrays)
+    write_npz(path, compressed=True, meta_json=np.array(json.dumps(to_jsonable(meta))), **arrays)
 
 
 @dataclass

@@ -1,6 +1,11 @@
 """Imported once by the local pool's fork server (`engine.local_pool`): loads the compiled model
 code and the cached derivation, so that every worker forked from the server starts warm.
-Any failure here is silent: workers then warm up on their first point."""
+Any failure here is silent: workers then warm up on their first point. The fork server also
+dies with the main process that started it (`lifeline`)."""
+from analysis.sweep.lifeline import die_with_parent
+
+die_with_parent()
+
 try:  # pragma: no cover - runs in the fork server
     import analysis.regimes  # noqa: F401
     import analysis.stability  # noqa: F401

@@ -124,12 +124,18 @@ def execute_point(task: Callable, point: dict) -> dict:
             "worker_time_s": time.perf_counter() - t0, "worker": f"{socket.gethostname()}:{os.getpid()}"}
 
 
-def _worker_init(started) -> None:
+def _worker_init(started, main_pid: int | None = None) -> None:
     """Pool worker initializer: Ctrl-C is handled by the main process (which stops the workers);
-    `started` tells the main process that a worker got through its start-up."""
+    the worker ends with its parent and with the main process `main_pid` (`lifeline`); `started`
+    tells the main process that a worker got through its start-up."""
     import signal
 
+    from analysis.sweep.lifeline import die_with_parent, watch
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent()
+    if main_pid is not None:
+        watch(main_pid)
     started.value = 1
 
 
@@ -248,7 +254,8 @@ def local_pool(workers: int | None = None, preload: tuple[str, ...] = (), mp_con
     # (the broken pool terminates its workers) never releases, and the main process then hangs in
     # is_set() (seen once in a CI run of test_sweep_point_that_always_kills_its_worker_is_recorded)
     started = ctx.Value("b", 0, lock=False)
-    pool = cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_worker_init, initargs=(started,))
+    pool = cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_worker_init,
+                                  initargs=(started, os.getpid()))
     pool._shimmy_started = started
     return pool
 
