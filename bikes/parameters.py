@@ -510,6 +510,9 @@ def bike_from_dict(data: Mapping, where: str = "<dict>") -> Bike:
     for k in _BIKE_KEYS:
         if k in meta and not isinstance(meta[k], str):
             raise BikeParameterError(f"{where}: bike.{k}: got {describe_value(meta[k])}; must be text")
+        if k in meta and (len(meta[k]) > 1000 or any(ord(ch) < 32 or ord(ch) == 127 for ch in meta[k])):
+            raise BikeParameterError(f"{where}: bike.{k}: holds a line break or control character, or is over "
+                                     "1000 characters; one line of text")
     parts: dict[str, Any] = {}
     for section, (cls, fields) in {**_SECTIONS, **_OPTIONAL_SECTIONS}.items():
         if section not in data:

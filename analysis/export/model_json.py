@@ -29,13 +29,24 @@ TYRE_ROWS = ("F_alpha", "F_gamma", "M_alpha", "M_gamma")
 TYRE_COLUMNS = ("B", "C", "D", "inner", "outer")
 PARAMETER_NAMES = ("speed_m_s", "k_beta_Nm_rad", "c_delta_Nms_rad")
 
-__all__ = ["model_to_dict", "write_json", "rebuild", "RebuiltModel", "safe_name"]
+__all__ = ["model_to_dict", "write_json", "rebuild", "RebuiltModel", "safe_name", "c_comment_text"]
 
 
 def safe_name(name: str) -> str:
-    """A file/C-identifier friendly version of a bike name (``racing-hands-on`` -> ``racing_hands_on``)."""
-    s = re.sub(r"[^A-Za-z0-9_]", "_", str(name)).strip("_") or "bike"
+    """A file/C-identifier friendly version of a bike name (``racing-hands-on`` -> ``racing_hands_on``):
+    ASCII letters, digits and '_' only, not starting with a digit, at most 64 characters; what goes
+    into file names, C identifiers and the quoted strings of AUTO's constants files."""
+    s = re.sub(r"[^A-Za-z0-9_]+", "_", str(name)).strip("_")[:64].strip("_") or "bike"
     return ("b_" + s) if s[0].isdigit() else s
+
+
+def c_comment_text(text: str) -> str:
+    """`text` (a bike name, free text) safe inside a C block comment: one line of printable ASCII,
+    with no comment delimiters (``*/`` would end the comment, ``/*`` nest one)."""
+    s = "".join(ch if 32 <= ord(ch) < 127 else " " for ch in str(text))
+    while "*/" in s or "/*" in s:
+        s = s.replace("*/", "* /").replace("/*", "/ *")
+    return " ".join(s.split())[:200]
 
 
 def _state_descriptions(names) -> list[dict]:
