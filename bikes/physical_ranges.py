@@ -106,6 +106,7 @@ RANGES: dict[str, Range] = {
     "evaluations": Range(1, 100_000, integer=True, what="trust-region steps"),
     "workers": Range(1, 256, integer=True, what="worker processes"),
     "seed": Range(0, 2**32 - 1, integer=True, what="random seed"),
+    "columns": Range(10, 1000, integer=True, what="characters of a table column"),
 }
 
 # Bike-file magnitudes, per dimension of `bikes.parameters` (in SI units after conversion).

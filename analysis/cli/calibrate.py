@@ -29,8 +29,8 @@ def add_cli(subparsers) -> None:
     p.add_argument("--start", metavar="FILE.json",
                    help="continue the nonlinear stage from the values of a checkpoint or record (skips stage 1)")
     p.add_argument("--from-record", metavar="RECORD.json",
-                   help="re-run the calibration a record describes (its settings), e.g. "
-                        "bikes/data/racing-hands-on.calibration.json; other fit options are ignored")
+                   help="re-run the calibration a record describes (its settings): a record file, or a shipped "
+                        "bike name whose record ships (racing-hands-on); other fit options are ignored")
     output_option(p, "--out", "file", required=True, metavar="FILE.toml",
                   help="calibrated bike file (.toml); the record goes beside it")
     p.add_argument("--json", action="store_true", help="print the calibration as JSON on stdout")
@@ -54,7 +54,13 @@ def _check(args) -> None:
     if not args.out.endswith(".toml"):
         raise UsageError("--out", f"got {args.out!r}", "must name a .toml file")
     if args.from_record and not Path(args.from_record).is_file():
-        raise UsageError("--from-record", f"no such file {args.from_record!r}", "the path of a calibration record")
+        from bikes.parameters import DATA_DIR
+
+        shipped = DATA_DIR / f"{args.from_record}.calibration.json"
+        if not shipped.is_file():
+            raise UsageError("--from-record", f"no such file {args.from_record!r}",
+                             "the path of a calibration record, or a shipped bike with one")
+        args.from_record = str(shipped)
 
 
 def _print(result, free, out, record) -> None:

@@ -23,13 +23,14 @@ def debug_parent() -> argparse.ArgumentParser:
 def bike_parent(*, bike_default: str | None = DEFAULT_BIKE, bike_help: str = "shipped bike name or path of a TOML file",
                 k_beta: str | None = "value", c_delta: bool = True,
                 set_help: str = ("override a parameter by its name in the bike file (section.key, SI units), "
-                                 "e.g. front_frame.mass=3.1; repeatable")
+                                 "e.g. front_frame.mass=3.1; repeatable"), bike_flag: bool = True
                 ) -> argparse.ArgumentParser:
     """The bike options, declared once: --bike, --k-beta (`k_beta`: "value", "range" for the
     two-parameter commands, where it is START:STOP in ``args.k_beta_range``, or None), --c-delta
-    and --set."""
+    and --set (`bike_flag` False: no --bike, the command sets ``args.bike`` itself)."""
     p = argparse.ArgumentParser(add_help=False)
-    p.add_argument("--bike", default=bike_default, help=bike_help)
+    if bike_flag:
+        p.add_argument("--bike", default=bike_default, help=bike_help)
     if k_beta == "value":
         p.add_argument("--k-beta", type=number("k_beta_Nm_rad"),
                        help="frame twist stiffness k_beta, N m/rad (default: the bike's)")
@@ -50,7 +51,8 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
     def _get_help_string(self, action):
         text = action.help or ""
-        shown = action.default not in (None, False, [], argparse.SUPPRESS) and action.option_strings
+        shown = (action.default not in (None, False, [], argparse.SUPPRESS)
+                 and (action.option_strings or action.nargs == "?"))
         if shown and "%(default)" not in text and "(default" not in text:
             text += " (default: %(default)s)"
         return text
@@ -89,16 +91,16 @@ def overrides_from_args(args) -> dict:
     return parse_overrides(getattr(args, "set", ()), getattr(args, "k_beta", None), getattr(args, "c_delta", None))
 
 
-def bike_from_args(args):
-    """The Bike of --bike with the overrides of --set / --k-beta / --c-delta; an error names the option
-    it comes from (--bike for the file, the override options for the overrides)."""
+def bike_from_args(args, field: str = "--bike"):
+    """The Bike of ``args.bike`` (the option `field`) with the overrides of --set / --k-beta / --c-delta;
+    an error names the option it comes from (`field` for the file, the override options for the overrides)."""
     from bikes import BikeParameterError, load_bike
 
     overrides = overrides_from_args(args)
     try:
         bike = load_bike(args.bike)
     except BikeParameterError as exc:
-        raise usage_from("--bike", str(exc), "a shipped bike name or the path of a bike TOML file") from None
+        raise usage_from(field, str(exc), "a shipped bike name or the path of a bike TOML file") from None
     if not overrides:
         return bike
     try:
