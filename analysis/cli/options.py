@@ -53,7 +53,7 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         text = action.help or ""
         shown = (action.default not in (None, False, [], argparse.SUPPRESS)
                  and (action.option_strings or action.nargs == "?"))
-        if shown and "%(default)" not in text and "(default" not in text:
+        if shown and "%(default)" not in text and "(default:" not in text:
             text += " (default: %(default)s)"
         return text
 

@@ -30,7 +30,8 @@ def _summary(ride) -> dict:
     d = ride.to_dict()
     episodes = d["onset"].get("episodes", [])
     first = episodes[0] if episodes else {}
-    return {**d, "onset_speed_m_s": None if first.get("started_before_record") else first.get("speed_start_m_s"),
+    return {**d, "bike": ride.scenario.bike, "bike_overrides": dict(ride.scenario.bike_overrides),
+            "onset_speed_m_s": None if first.get("started_before_record") else first.get("speed_start_m_s"),
             "disappearance_speed_m_s": first.get("speed_end_m_s"), "wobble_frequency_hz": first.get("frequency_hz"),
             "peak_lateral_acceleration_g": d["max_abs_lateral_acceleration_g"], "episodes": episodes}
 

@@ -99,7 +99,7 @@ def add_cli(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--speeds", default="5:25:2.5", help="START:STOP:STEP or a,b,c in m/s")
     p.add_argument("--k-betas", default="3500:6000:500", help="START:STOP:STEP or a,b,c in N m/rad")
     p.add_argument("--source", choices=["simulation", "eigen", "both"], default="both",
-                   help="FFT of time simulations, eigenvalues of straight running, or both (default)")
+                   help="FFT of time simulations, eigenvalues of straight running, or both")
     p.add_argument("--duration", type=number("duration_s"), default=20.0, help="simulated time per point, s")
     p.set_defaults(func=cmd_sweep)
 
@@ -248,8 +248,8 @@ def _cmd_sweep(args) -> int:
         return 0
     print(res.text())
     summ = res.sweep.summary()
-    print(f"points: {summ['n_points']} ({summ['reused']} from the store, {summ['computed']} computed; "
-          f"{summ['failed']} failed, {summ['error']} errors) in {summ['wall_time_s']:.1f} s")
+    print(f"{res.sweep.outcome_text()} ({summ['reused']} from the store, {summ['computed']} computed in "
+          f"{summ['wall_time_s']:.1f} s)")
     for e in res.sweep.errors()[:5]:
         print(f"  {e['status']}: {e['point']}: {e['type']}: {e['message']}")
     if args.store:

@@ -220,7 +220,30 @@ class SweepResult:
 
     def summary(self) -> dict:
         return {"n_points": len(self.records), "ok": self.count(OK), "failed": self.count(FAILED),
-                "error": self.count(ERROR), "missing": self.n_missing, **self.stats}
+                "error": self.count(ERROR), "missing": self.n_missing, "outcomes": self.outcomes(), **self.stats}
+
+    def outcomes(self) -> dict[str, int]:
+        """What happened at the points, in words: "ran" (the task returned), "fell" (the bicycle fell:
+        a result), "solver failed", "failed (<kind>)" for another reported failure, "error" (the
+        task raised or its worker was lost), "missing"; only the words that occur."""
+        words = {"Fall": "fell", "SolverFailure": "solver failed"}
+        counts: dict[str, int] = {}
+        for r in self.records:
+            if r is None:
+                word = MISSING
+            elif r["status"] == FAILED:
+                kind = (r.get("error") or {}).get("type") or "PointFailure"
+                word = words.get(kind, f"failed ({kind})")
+            else:
+                word = {OK: "ran", ERROR: "error"}.get(r["status"], r["status"])
+            counts[word] = counts.get(word, 0) + 1
+        return counts
+
+    def outcome_text(self) -> str:
+        """'54 points: 30 ran, 24 fell' (every point counted once)."""
+        parts = ", ".join(f"{n} {'errors' if w == 'error' and n != 1 else w}" for w, n in self.outcomes().items())
+        n = len(self.records)
+        return f"{n} point{'s' if n != 1 else ''}: {parts or 'none'}"
 
     def to_dict(self) -> dict:
         return {"task": self.task, "points": self.points.to_dict(), "summary": self.summary(),

@@ -103,9 +103,8 @@ class FrequencyMapResult:
         return plot_frequency_map(self, path)
 
     def text(self) -> str:
-        lines = [f"frequency map, bike {self.bike!r}, source {self.source} "
-                 f"({self.sweep.summary()['ok']} ok, {self.sweep.count(FAILED)} failed, "
-                 f"{self.sweep.count(ERROR)} errors)"]
+        lines = [f"frequency map, bike {self.bike!r}, source {self.source} ({self.sweep.outcome_text()}; "
+                 "a fall is a result: the bicycle fell at that speed and stiffness)"]
         head = f"{'v m/s':>7} {'k_beta':>8} {'regime':>13}"
         cols = [k for k in FREQ_FIELDS if k in self.arrays]
         lines.append(head + "".join(f" {c:>17}" for c in cols))
