@@ -116,7 +116,7 @@ BIKE_DIMENSIONS: dict[str, Range] = {
     "mass": Range(0.0, 1000.0, "kg"),
     "inertia": Range(-1000.0, 1000.0, "kg m^2"),
     "acceleration": Range(0.0, 100.0, "m/s^2"),
-    "torsional_stiffness": Range(0.0, 1e6, "N m/rad", allow_inf=True),
+    "torsional_stiffness": Range(0.0, 1e8, "N m/rad", allow_inf=True),  # 1e7: the stiff-frame limit studies
     "torsional_damping": Range(0.0, 1e4, "N m s/rad"),
     "per_angle": Range(-1e4, 1e4, "1/rad"),
     "length_per_angle": Range(-1e3, 1e3, "m/rad"),

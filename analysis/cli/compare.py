@@ -5,7 +5,7 @@ import sys
 
 from analysis.cli.errors import UsageError
 from analysis.cli.options import NORMAL_LOAD_HELP, add_command, bike_from_args, bike_parent
-from analysis.cli.ranges import number, parse_list, parse_range
+from analysis.cli.ranges import parse_list, parse_range
 from analysis.json_data import dumps
 
 PARTS = ("linear", "cycles", "onset")
@@ -18,7 +18,7 @@ def add_cli(subparsers) -> None:
     p = add_command(subparsers, "compare", "cross-check the multibody model against the reduced model",
                     parents=[bike_parent()])
     p.add_argument("--speeds", default="13.5,14.1,15", help="a,b,c or START:STOP:STEP in m/s")
-    p.add_argument("--duration", type=number("compare_duration_s"), default=None,
+    p.add_argument("--duration", type=float, default=None,
                    help="each constant-speed run, s (>= 10); default per speed, long enough to settle "
                         f"({', '.join(f'{v:g} m/s: {d:g} s' for v, d in CYCLE_DURATIONS_S.items())}, "
                         f"else {DEFAULT_CYCLE_DURATION_S:g} s)")
@@ -47,6 +47,8 @@ def _cmd_compare(args) -> int:
     from analysis.compare import DIFFERS, HOLDS, NA, compare_models
 
     speeds = parse_range(args.speeds, "--speeds", quantity="speed_m_s")
+    if args.duration is not None:
+        parse_list(str(args.duration), "--duration", quantity="compare_duration_s")
     parts = tuple(s.strip() for s in args.parts.split(",") if s.strip())
     bad = set(parts) - set(PARTS)
     if not parts or bad:

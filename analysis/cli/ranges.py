@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 
 from analysis.cli.errors import UsageError
-from bikes.physical_ranges import RANGES
+from bikes.physical_ranges import RANGES, Range
 
 MAX_POINTS = int(RANGES["grid_points"].high)  # the default cap on the number of values of one option
 
@@ -72,15 +72,10 @@ def _floats(text: str, sep: str) -> list[float] | None:
 
 
 def _describe(low, high, low_open, high_open, unit) -> str:
+    """'a finite number in (0, 40] m/s' (the wording of `bikes.physical_ranges.Range`), '' if unbounded."""
     if low is None and high is None:
         return ""
-    if high is None:
-        text = f"{'>' if low_open else '>='} {low:g}"
-    elif low is None:
-        text = f"{'<' if high_open else '<='} {high:g}"
-    else:
-        text = f"in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
-    return text + (f" {unit}" if unit else "")
+    return Range(low, high, unit, low_open=low_open, high_open=high_open).describe()
 
 
 def check_values(values, field: str, *, low=None, high=None, low_open=False, high_open=False, unit="") -> list[float]:

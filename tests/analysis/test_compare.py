@@ -342,7 +342,7 @@ def test_cli_usage_errors():
     assert "--duration" in _cli("--duration", "5")
     assert "--parts" in _cli("--parts", "linear,bogus")
     assert "--ramp" in _cli("--ramp", "13:15")
-    assert "--speeds: got 0; every value must be > 0" in _cli("--speeds", "0,15")
+    assert "--speeds: got 0; every value must be a finite number in (0, 40] m/s" in _cli("--speeds", "0,15")
 
 
 def test_row_verdicts():

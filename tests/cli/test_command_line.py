@@ -105,3 +105,22 @@ def test_frequency_map_outcomes_are_words(cli):
                           "--duration", "4", "--workers", "1", "--no-progress"])
     assert code == 0, err
     assert re.search(r"^2 points: \d+ (ran|fell)", out, re.M) and "failed" not in out.splitlines()[0], out
+
+
+CHECKED_IN_THE_COMMAND = {  # plain float options whose range the command checks (each has a catalogue case)
+    ("compare", "--duration"), ("hysteresis", "--hold"), ("hysteresis", "--threshold"),
+    ("hysteresis", "--onset-fraction"), ("hysteresis", "--quasi-static")}
+
+
+@pytest.mark.parametrize("words, action", [o for o in OPTIONS if o.values[1].type in (int, float)])
+def test_every_number_option_has_a_range_from_the_table(words, action):
+    """An option typed plain int/float gets no range at parse time: only the listed ones may be, and the
+    catalogue checks their ranges; every other number option has a `ranges.number(quantity)` type."""
+    assert (" ".join(words), action.option_strings[0]) in CHECKED_IN_THE_COMMAND
+
+
+def test_the_number_types_name_a_quantity_of_the_table():
+    from bikes.physical_ranges import RANGES
+
+    typed = [a for _, p in COMMANDS for a in p._actions if hasattr(a.type, "quantity")]
+    assert len(typed) >= 25 and all(a.type.quantity in RANGES for a in typed)

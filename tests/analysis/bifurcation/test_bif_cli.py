@@ -5,7 +5,6 @@ import json
 import pytest
 
 from analysis.cli.bifurcation import add_cli
-from analysis.cli import UsageError
 
 from pathlib import Path
 
@@ -43,8 +42,11 @@ def test_bifurcation_json(capsys, tmp_path):
     (["export", "--format", "xml", "--out", "x"], "--format"),
 ])
 def test_bad_input_names_the_option(argv, option, capsys):
-    with pytest.raises((UsageError, ValueError), match=option):
-        run(argv + ["--bike", str(FROZEN_BIKE)], capsys)
+    from analysis.cli import main  # the real entry point: some ranges are checked when the options are parsed
+
+    assert main(argv + ["--bike", str(FROZEN_BIKE)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f": error: {option}: " in err, err
 
 
 def test_damping_and_export(capsys, tmp_path):

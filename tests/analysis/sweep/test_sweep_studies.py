@@ -110,7 +110,8 @@ def run_cli(argv, capsys):
 
 
 @pytest.mark.parametrize("argv, match", [
-    (["sweep", "frequency-map", "--speeds", "0,10"], r"--speeds: got 0; every value must be in \(0, 40\] m/s"),
+    (["sweep", "frequency-map", "--speeds", "0,10"],
+     r"--speeds: got 0; every value must be a finite number in \(0, 40\] m/s"),
     (["sweep", "frequency-map", "--k-betas", "6000:3500:100"], r"--k-betas: malformed"),
     (["sweep", "frequency-map", "--workers", "0"], r"--workers: got 0; must be an integer in \[1, 256\]"),
     (["sweep", "frequency-map", "--duration", "-1"], r"--duration: got -1; must be a finite number in \(0, 3600\] s"),
