@@ -7,9 +7,19 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-WOBBLE, WEAVE, CAPSIZE, OTHER = "wobble", "weave", "capsize", "other"
+WOBBLE, WEAVE, CAPSIZE, CASTOR, TWIST, TYRE, OTHER = "wobble", "weave", "capsize", "castor", "twist", "tyre", "other"
 # Frequency that separates weave (rider/frame, ~1 Hz) from wobble (front frame, ~7-8 Hz), Hz.
 WOBBLE_MIN_HZ = 3.0
+# Shape thresholds of `label_mode` (ratios of eigenvector amplitudes, rad/rad). Measured on racing-hands-on
+# and racing-hands-on-measured at 2-30 m/s, k_beta 3500-6000 N m/rad: weave roll/steer 0.60-6.6 (Whipple
+# benchmark, 1-10 m/s: 0.42-0.84) and slip/roll <= 0.33; wobble roll/(largest angle) <= 0.12; the heavily
+# damped lateral (sway) pairs slip/roll >= 1.8; the frame-twist pair (~35 Hz) beta/steer >= 2.1; capsize
+# tyre/(largest angle) 1.0-1.2 (the camber follows the roll); the tyre relaxation roots >= 3.0, up to 7000.
+ROLL_SHARE_WEAVE = 0.25  # an oscillation is weave when roll >= this x steer ...
+SLIP_OVER_ROLL_WEAVE = 1.5  # ... and the tyres' side-slip <= this x roll (the tyres roll rather than slide)
+ROLL_SHARE_WOBBLE = 0.25  # a fast oscillation is wobble when roll < this x its largest angle
+TWIST_OVER_STEER = 2.0  # beta > this x steer: the front frame twisting alone (frame-twist mode)
+TYRE_OVER_ANGLES = 3.0  # tyre states > this x the largest angle: a tyre relaxation (lag) mode
 
 
 @dataclass(frozen=True)
@@ -19,49 +29,64 @@ class Mode:
     frequency_hz: float
     damping_ratio: float
 
+    def to_dict(self) -> dict:
+        return {"eigenvalue": self.eigenvalue, "mode": self.label, "frequency_hz": self.frequency_hz,
+                "damping_ratio": self.damping_ratio}
+
 
 def label_mode(eigenvalue: complex, vector: np.ndarray, angle_index: dict) -> str:
-    """Label an eigenpair: wobble (fast, steer and beta dominated), weave (slow oscillation, roll and
-    yaw), capsize (slow real, roll dominated), other. `angle_index` maps roll/steer/beta/yaw_rate to
-    positions in the state vector (yaw_rate may be absent)."""
-    v = np.abs(vector)
+    """The mode of an eigenpair, from the shape of its eigenvector (amplitudes of the angles, rad):
+
+    - wobble: a fast (>= WOBBLE_MIN_HZ) oscillation of steer and twist with little roll;
+    - weave: an oscillation in which the rear frame rolls (roll >= 0.25 x steer) on tyres that roll
+      rather than slide (side-slip <= 1.5 x roll);
+    - capsize: a real root dominated by roll; castor: a real root dominated by steer;
+    - twist: an oscillation with twist beta dominating steer (the front frame twisting on k_beta, ~35 Hz);
+    - tyre: the tyre states (relaxed slip and camber) dominating the angles (relaxation roots);
+    - other: anything else (e.g. the heavily damped lateral sway on the tyres).
+
+    `angle_index` maps "roll", "steer" and optionally "beta" to positions in the state vector, and
+    optionally "slip" and "tyre" to tuples of positions (side-slip states; all tyre states)."""
+    v = np.abs(np.asarray(vector))
     lam = complex(eigenvalue)
-    roll = v[angle_index["roll"]]
-    steer = v[angle_index["steer"]]
+    roll, steer = v[angle_index["roll"]], v[angle_index["steer"]]
     beta = v[angle_index["beta"]] if "beta" in angle_index else 0.0
-    f = abs(lam.imag) / (2 * math.pi)
-    if abs(lam.imag) > 1e-9:
-        if f >= WOBBLE_MIN_HZ and steer + beta >= 0.5 * roll:
-            return WOBBLE
-        if f < WOBBLE_MIN_HZ:
-            return WEAVE
-        return OTHER
-    if roll >= steer and abs(lam.real) < 20:
-        return CAPSIZE
-    return OTHER
+    largest = max(roll, steer, beta)
+    tyre = max((v[i] for i in angle_index.get("tyre", ())), default=0.0)
+    slip = max((v[i] for i in angle_index.get("slip", ())), default=0.0)
+    oscillating = abs(lam.imag) > 1e-9
+    if oscillating and beta > TWIST_OVER_STEER * steer and beta >= roll:
+        return TWIST  # the front frame's twist oscillation drags the front tyre's slip along: twist first
+    if largest == 0.0 or tyre > TYRE_OVER_ANGLES * largest:
+        return TYRE
+    if not oscillating:
+        return CAPSIZE if roll >= max(steer, beta) else CASTOR if steer >= beta else OTHER
+    if roll < ROLL_SHARE_WOBBLE * largest:
+        return WOBBLE if abs(lam.imag) / (2 * math.pi) >= WOBBLE_MIN_HZ else OTHER
+    return WEAVE if roll >= ROLL_SHARE_WEAVE * steer and slip <= SLIP_OVER_ROLL_WEAVE * roll else OTHER
+
+
+def labelled_eigenvalues(state_matrix: np.ndarray, angle_index: dict) -> list[tuple[complex, str]]:
+    """Every eigenvalue of x' = A x (1/s, conjugates included) with the label of its own eigenvector
+    (`label_mode`), in the order of `numpy.sort_complex` (real part, then imaginary part)."""
+    w, V = np.linalg.eig(state_matrix)
+    order = sorted(range(w.size), key=lambda k: (w[k].real, w[k].imag))
+    return [(complex(w[k]), label_mode(w[k], V[:, k], angle_index)) for k in order]
 
 
 def modes(state_matrix: np.ndarray, angle_index: dict) -> list[Mode]:
-    """Eigenvalues of x' = A x with labels, one entry per real eigenvalue or complex pair (Im >= 0)."""
-    w, V = np.linalg.eig(state_matrix)
+    """Eigenvalues of x' = A x, each labelled from its own eigenvector (`label_mode`): one entry per
+    real eigenvalue or complex pair (Im >= 0), least stable first."""
     out = []
-    for k in np.argsort(-w.real):
-        lam = w[k]
+    for lam, label in reversed(labelled_eigenvalues(state_matrix, angle_index)):
         if lam.imag < -1e-9:
             continue
         mag = abs(lam)
-        zeta = -lam.real / mag if mag > 0 else 0.0
-        out.append(Mode(complex(lam), label_mode(lam, V[:, k], angle_index), abs(lam.imag) / (2 * math.pi), zeta))
-    # Of the real roll-dominated roots only the slowest is capsize (the others: castor, tyre lag).
-    capsize = [m for m in out if m.label == CAPSIZE]
-    if len(capsize) > 1:
-        keep = min(capsize, key=lambda m: abs(m.eigenvalue.real))
-        out = [m if m.label != CAPSIZE or m is keep else Mode(m.eigenvalue, OTHER, m.frequency_hz, m.damping_ratio)
-               for m in out]
+        out.append(Mode(lam, label, abs(lam.imag) / (2 * math.pi), -lam.real / mag if mag > 0 else 0.0))
     return out
 
 
-REDUCED_ANGLES = {"roll": 5, "steer": 6, "beta": 7}
+REDUCED_ANGLES = {"roll": 5, "steer": 6, "beta": 7, "slip": (8, 9), "tyre": (8, 9, 10, 11)}
 WHIPPLE_ANGLES = {"roll": 0, "steer": 1}
 
 

@@ -10,22 +10,29 @@ from analysis.json_data import dumps
 
 
 def eigen_table(bike, speeds: np.ndarray, rigid: bool) -> dict:
-    """Eigenvalues (sorted), mode labels and, for the rigid Whipple limit, the critical speeds."""
-    from analysis.stability import REDUCED_ANGLES, WHIPPLE_ANGLES, modes, whipple_critical_speeds
+    """Eigenvalues (1/s, in `numpy.sort_complex` order), the mode label of each (from its own
+    eigenvector, `analysis.stability.label_mode`), the modes (one per pair, least stable first) and,
+    for the rigid Whipple limit, the critical speeds (m/s)."""
+    from analysis.stability import REDUCED_ANGLES, WHIPPLE_ANGLES, labelled_eigenvalues, modes, whipple_critical_speeds
     from bikes.linear import LinearMechanics, whipple_reduction
     from bikes.reduced import ReducedBicycle
 
     if rigid:
         wm = whipple_reduction(LinearMechanics.of(bike))
-        eig = [np.sort_complex(wm.eigenvalues(v)) for v in speeds]
+        matrix_of, angles = wm.state_matrix, WHIPPLE_ANGLES
         crit = whipple_critical_speeds(wm, np.linspace(0.0, max(10.0, speeds.max()), 401))
-        labels = [[m.label for m in modes(wm.state_matrix(v), WHIPPLE_ANGLES)] for v in speeds]
     else:
-        model = ReducedBicycle(bike)
-        eig = [np.sort_complex(model.eigenvalues(v)) for v in speeds]
+        matrix_of, angles = ReducedBicycle(bike).straight_running_jacobian, REDUCED_ANGLES
         crit = {}
-        labels = [[m.label for m in modes(model.straight_running_jacobian(v), REDUCED_ANGLES)] for v in speeds]
-    return {"eigenvalues": eig, "critical_speeds_m_s": crit, "labels": labels}
+    labelled = [labelled_eigenvalues(matrix_of(v), angles) for v in speeds]
+    return {"eigenvalues": [[z for z, _ in row] for row in labelled],
+            "labels": [[lab for _, lab in row] for row in labelled],
+            "modes": [modes(matrix_of(v), angles) for v in speeds], "critical_speeds_m_s": crit}
+
+
+def _mode_text(m) -> str:
+    z = m.eigenvalue
+    return f"{m.label} {z.real:+.4f}" + (f"±{z.imag:.4f}j ({m.frequency_hz:.3f} Hz)" if z.imag > 1e-12 else "")
 
 
 def cmd_eig(args) -> int:
@@ -35,14 +42,15 @@ def cmd_eig(args) -> int:
         raise UsageError("--speeds", f"got {speeds.min():g} m/s",
                          "the tyre model needs speeds > 0 m/s (slip is undefined at rest)")
     table = eigen_table(bike, speeds, args.rigid)
-    eig, crit = table["eigenvalues"], table["critical_speeds_m_s"]
+    crit = table["critical_speeds_m_s"]
     if args.json:
-        print(dumps({"speeds_m_s": speeds, "eigenvalues": eig, "critical_speeds_m_s": crit}))
+        print(dumps({"speeds_m_s": speeds, "eigenvalues": table["eigenvalues"], "labels": table["labels"],
+                     "modes": [[m.to_dict() for m in row] for row in table["modes"]], "critical_speeds_m_s": crit}))
         return 0
-    print(f"bike {bike.name!r} ({'rigid Whipple limit' if args.rigid else '12-state tyre model'})")
-    for v, e, lab in zip(speeds, eig, table["labels"]):
-        shown = ", ".join(f"{z.real:+.4f}{z.imag:+.4f}j" for z in e if z.imag >= -1e-12)
-        print(f"  v = {v:6.2f} m/s: {shown}   [{', '.join(lab)}]")
+    print(f"bike {bike.name!r} ({'rigid Whipple limit' if args.rigid else '12-state tyre model'}); eigenvalues "
+          "in 1/s, least stable first, each labelled from its eigenvector")
+    for v, row in zip(speeds, table["modes"]):
+        print(f"  v = {v:6.2f} m/s: " + ", ".join(_mode_text(m) for m in row))
     for k, v in crit.items():
         print(f"  {k} speed: {v:.6f} m/s")
     return 0
@@ -72,7 +80,8 @@ def add_cli(subparsers) -> None:
     p = add_command(subparsers, "eig", "eigenvalues of straight running", parents=[bike_parent()])
     p.add_argument("--rigid", action="store_true", help="rigid frame, ideal rolling (Whipple limit)")
     p.add_argument("--speeds", default="0:10:1", help="START:STOP:STEP or a,b,c in m/s")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true",
+                   help="print JSON: eigenvalues, their mode labels, the modes and the critical speeds")
     p.set_defaults(func=cmd_eig)
 
     p = add_command(subparsers, "hopf", "Hopf points of straight running in speed", parents=[bike_parent()])
