@@ -73,7 +73,11 @@ def phase_lead_deg(t_s: np.ndarray, leading: np.ndarray, lagging: np.ndarray, fr
 
 
 def classify(result, thresholds: RegimeThresholds | None = None) -> Regime:
-    """Regime of a `SimulationResult` from its last `steady_fraction` of time."""
+    """The regime a `SimulationResult` settled in, from its last `steady_fraction` (40 %) of time:
+    "stable", "weave", "wobble", "weave+wobble" or "diverging" (a fall, a failed run or a still
+    growing oscillation), with the weave and wobble frequencies (Hz, from the roll-rate and steer
+    spectra), the steady amplitudes (deg, deg/s, g) and the roll-rate vs yaw-rate phase (deg).
+    A band still decaying is dropped as a transient, and `message` says so."""
     th = thresholds or RegimeThresholds()
     if result.status == FELL:
         return Regime(DIVERGING, (), None, None, message=result.message)

@@ -210,7 +210,12 @@ class ReducedBicycle:
 
     # ---- simulation ------------------------------------------------------------------------
     def simulate(self, speed, duration_s: float, initial: dict | None = None, **options):
-        """Simulate; see `bikes.simulate.simulate_reduced` for the options."""
+        """Integrate the 12-state model for `duration_s` s at `speed` (m/s, or a speed profile of
+        `scenarios.profiles`) from `initial` ({state name: value}, default a small roll- and steer-rate
+        kick). Returns a `SimulationResult`: `t_s`, the states and outputs with units in their names
+        (`steer_rad`, `roll_rate_rad_s`, `lateral_acceleration_g`...), `status` ("completed", "fell" with
+        `fall_time_s`, or "failed") and `summary()`. Options (`output_step_s`, `method`...): see
+        `bikes.simulate.simulate_reduced`."""
         from bikes.simulate import simulate_reduced
 
         return simulate_reduced(self, speed, duration_s, initial=initial, **options)

@@ -57,6 +57,8 @@ class SimulationResult:
         return self.status == COMPLETED
 
     def summary(self) -> str:
+        """One line: the model and how the run ended ("completed", "fell at t = .. s" with the reason, or
+        "failed" with the solver's message)."""
         head = f"{self.model}: {self.status}"
         if self.status == FELL:
             head += f" at t = {self.fall_time_s:.2f} s"

@@ -300,6 +300,8 @@ class OneParameterDiagram:
         return out
 
     def to_dict(self) -> dict:
+        """Every number of the diagram as JSON data: the branches (speeds m/s, amplitudes, stability,
+        Floquet multipliers), the special `points` (type, branch, speed_m_s, frequency_hz) and the settings."""
         return to_jsonable({
             "bike": self.bike, "k_beta_Nm_rad": self.k_beta, "c_delta_Nms_rad": self.c_delta,
             "speed_range_m_s": list(self.speeds), "seconds": self.seconds, "settings": self.settings,
@@ -326,6 +328,8 @@ class OneParameterDiagram:
         return save_npz(path, arrays, meta)
 
     def plot(self, path, title: str | None = None):
+        """Paper Figure 8 as a PNG at `path`: the amplitude of every cycle branch against speed, stable
+        solid and unstable dashed, with the Hopf, NS, LPC and PD points marked; returns the path."""
         from .plotting import plot_one_parameter
 
         return plot_one_parameter(self, path, title)

@@ -38,16 +38,21 @@ def _md_cell(text: str) -> str:
     return str(text).replace("|", "\\|")
 
 
+def markdown_table(rows: list[list[str]]) -> str:
+    """A pipe table (first row: header)."""
+    out = ["| " + " | ".join(_md_cell(c) for c in rows[0]) + " |", "|" + "---|" * len(rows[0])]
+    return "\n".join(out + ["| " + " | ".join(_md_cell(c) for c in r) + " |" for r in rows[1:]])
+
+
 def markdown(doc: ReportDocument) -> str:
     """The same sections as Markdown (tables as pipe tables, figures as images)."""
     md = [f"# shimmy report: {doc.bike_name}", ""]
     for s in doc.sections:
         md += [f"## {s.title}", "", s.text, ""]
+        if s.bullets:
+            md += [f"- {b}" for b in s.bullets] + [""]
         if s.table:
-            md.append("| " + " | ".join(_md_cell(c) for c in s.table[0]) + " |")
-            md.append("|" + "---|" * len(s.table[0]))
-            md += ["| " + " | ".join(_md_cell(c) for c in r) + " |" for r in s.table[1:]]
-            md.append("")
+            md += [markdown_table(s.table), ""]
         for f in s.figures:
             md += [f"![{s.title}]({f})", ""]
     return "\n".join(md)

@@ -7,18 +7,26 @@ import numpy as np
 from analysis.report.context import SPEEDS, Context, Section, fmt
 
 
-
 def section_multibody(ctx: Context) -> Section:
     """The multibody model's own special speeds: Hopf points from identified eigenvalues, and the
     wobble onset of both models on the same slow ramp (`analysis.compare`)."""
     from analysis.compare import DEFAULT_RAMP, ONSET_THRESHOLD_DEG, compare_onset, multibody_hopf_speeds
 
-    hopf = ctx.results.get("hopf", [])
-    start = {mode: next((h["speed_m_s"] for h in hopf if h["mode"] == mode and h["stable_above"] == stable), None)
-             for mode, stable in (("wobble", False), ("weave", True))}
-    mb_hopf = multibody_hopf_speeds(ctx.bike, start)
+    jobs = ctx.scratch.get("multibody_jobs")
+    if jobs is not None and jobs.models is not None:
+        ctx.say("waiting for the multibody Hopf speeds and ramp onset (second process)")
+        done = jobs.models.result()
+        mb_hopf, onset = done["hopf"], done["onset"]
+    else:
+        hopf = ctx.results.get("hopf", [])
+        start = {mode: next((h["speed_m_s"] for h in hopf if h["mode"] == mode and h["stable_above"] == stable), None)
+                 for mode, stable in (("wobble", False), ("weave", True))}
+        ctx.say("multibody Hopf speeds from identified eigenvalues")
+        mb_hopf = multibody_hopf_speeds(ctx.bike, start, progress=ctx.say)
+        ctx.say("wobble onset on a slow ramp, both models")
+        onset = compare_onset(ctx.bike, DEFAULT_RAMP, isolate=False, thresholds_deg=(ONSET_THRESHOLD_DEG,),
+                              progress=ctx.say)
     ctx.results["multibody_hopf"] = mb_hopf
-    onset = compare_onset(ctx.bike, DEFAULT_RAMP, isolate=False, thresholds_deg=(ONSET_THRESHOLD_DEG,))
     speeds = {key: run["onsets"][0]["onset_speed_m_s"] for key, run in onset["runs"].items()}
     ctx.results["ramp_onset"] = {"ramp": onset["ramp"], "threshold_deg": ONSET_THRESHOLD_DEG,
                                  "band_hz": onset["band_hz"], "onset_speed_m_s": speeds, "runs": onset["runs"]}
@@ -47,7 +55,7 @@ def section_crosscheck(ctx: Context) -> Section:
     measured reason of every difference."""
     from analysis.compare import compare_models
 
-    cmp = compare_models(ctx.bike, SPEEDS)
+    cmp = compare_models(ctx.bike, SPEEDS, progress=ctx.say)
     ctx.results["crosscheck"] = cmp.to_dict()
     rows = [["quantity", "v [m/s]", "reduced", "multibody", "difference", "tolerance", "verdict", "measured reason"]]
     for r in cmp.rows:

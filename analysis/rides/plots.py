@@ -13,18 +13,23 @@ from analysis.rides.ride import RideResult
 
 def plot_ride(ride: RideResult, path, title: str = "", max_hz: float = 20.0) -> Path:
     """Figure 9 analogue: (a) lateral acceleration with its wobble-band envelope and threshold,
-    (b) spectrogram, (c) forward speed with the reference speeds (v_NS) as horizontal lines."""
-    fig, ax = new_figure(3, 1, (9, 9), sharex=True)
+    (b) spectrogram, (c) forward speed with the reference speeds (`ride.reference_speeds_m_s`, e.g.
+    the model's own v_NS) as horizontal lines and the onset / stop of each wobble episode as
+    triangles; every line and marker is in a legend, outside the axes."""
+    from analysis.plots import legend_outside
+
+    fig, ax = new_figure(3, 1, (11, 9), sharex=True)
     s, o = ride.signals, ride.onset
     a0, a1, a2 = ax[0, 0], ax[1, 0], ax[2, 0]
     a0.plot(s.t_s, s.lateral_acceleration_g, lw=0.5, color="0.3", label="lateral acceleration")
     a0.plot(o.t_s, o.envelope_g, lw=1.2, color="C3", label=f"envelope {o.band_hz[0]:g}-{o.band_hz[1]:g} Hz")
     a0.axhline(o.threshold_g, ls=":", color="C3", lw=1, label=f"threshold {o.threshold_g:g} g")
-    for e in o.episodes:
-        a0.axvspan(e.t_start_s, e.t_end_s if e.t_end_s is not None else s.t_s[-1], color="C3", alpha=0.08)
+    for k, e in enumerate(o.episodes):
+        a0.axvspan(e.t_start_s, e.t_end_s if e.t_end_s is not None else s.t_s[-1], color="C3", alpha=0.08,
+                   label="wobble episode" if k == 0 else None)
     a0.set(ylabel="lateral acc. [g]", title=title or f"{ride.scenario.name} ({ride.simulation.model}): "
            f"{'wobble' if o.wobbles else 'no wobble'}")
-    a0.legend(loc="upper left", fontsize=8)
+    legend_outside(a0)
     if s.t_s.size > 64:
         f, tt, amp = spectrogram(s.t_s, s.lateral_acceleration_g, window_s=min(2.0, 0.25 * (s.t_s[-1] - s.t_s[0])),
                                  max_hz=max_hz)
@@ -33,14 +38,15 @@ def plot_ride(ride: RideResult, path, title: str = "", max_hz: float = 20.0) -> 
     a1.set(ylabel="frequency [Hz]", ylim=(0, max_hz))
     a2.plot(s.t_s, s.speed_m_s, color="k", lw=1.2, label="speed")
     for k, (label, v) in enumerate(sorted(ride.reference_speeds_m_s.items(), key=lambda kv: -kv[1])):
-        a2.axhline(v, ls="--", lw=1, color=f"C{k}", label=f"{label} = {v:g} m/s")
-    for e in o.episodes:
-        if not e.started_before_record:
-            a2.plot([e.t_start_s], [e.speed_start_m_s], "v", color="C3")
-        if e.t_end_s is not None:
-            a2.plot([e.t_end_s], [e.speed_end_m_s], "^", color="C2")
+        a2.axhline(v, ls=("--", "-.", ":")[k % 3], lw=1, color=f"C{k}", label=f"{label} = {v:.3f} m/s")
+    starts = [(e.t_start_s, e.speed_start_m_s) for e in o.episodes if not e.started_before_record]
+    stops = [(e.t_end_s, e.speed_end_m_s) for e in o.episodes if e.t_end_s is not None]
+    for pts, marker, colour, what in ((starts, "v", "C3", "wobble onset"), (stops, "^", "C2", "wobble stops")):
+        for k, (t, v) in enumerate(pts):
+            a2.plot([t], [v], marker, color=colour, ms=8, ls="none",
+                    label=f"{what} (envelope crosses {o.threshold_g:g} g)" if k == 0 else None)
     a2.set(xlabel="t [s]", ylabel="speed [m/s]")
-    a2.legend(loc="best", fontsize=8)
+    legend_outside(a2)
     return save_png(fig, path)
 
 
