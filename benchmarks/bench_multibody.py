@@ -2,7 +2,9 @@
 
 Runs the default bicycle (`racing-hands-on`, k_beta = 4784.2 N m/rad, the paper's tyres) for 20 s at
 15 m/s with both models in the same process and prints simulated time / wall-clock time of each
-(target for the multibody: >= 5) and their ratio. The reduced model is run once before timing, so
+(target for the multibody: >= 10, goal 20) and their ratio. Exudyn runs on one thread, so the
+process's CPU time is its time on one core; it is printed next to the wall-clock time, which on a
+shared machine also counts the time other processes held the core. The reduced model is run once before timing, so
 its one-off compilation is not counted (it is printed separately); nor is the multibody's (its
 compiled tyre-load kernel, loaded by a 0.1 s run first).
 
@@ -48,26 +50,28 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     model.simulate(args.speed, 0.1)  # loads (or compiles) the numba tyre-load kernel once
     warm_s = time.perf_counter() - t0
-    walls, walls_red, solves = [], [], []
+    walls, cpus_red, solves, cpus = [], [], [], []
     for _ in range(args.repeat):
-        t0 = time.perf_counter()
+        c0 = time.process_time()
         red = reduced.simulate(args.speed, args.duration)
-        walls_red.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
+        cpus_red.append(time.process_time() - c0)
+        t0, c0 = time.perf_counter(), time.process_time()
         res = model.simulate(args.speed, args.duration, step_s=args.step,
                              output_step_s=args.step * max(1, round(0.002 / args.step)))
         walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
         solves.append(res.parameters["wall_time_s"])
-    wall, wall_red, solve = min(walls), min(walls_red), min(solves)
+    wall, cpu_red, solve, cpu = min(walls), min(cpus_red), min(solves), min(cpus)
     print(f"{model.name}, {args.normal_load} normal loads: {args.duration:g} s at {args.speed:g} m/s, step {args.step:g} s, "
           f"k_beta {args.k_beta:g} N m/rad: {res.status}" + (f" ({res.message})" if res.message else ""))
-    print(f"wall time {wall:.2f} s (solver {solve:.2f} s; slowest of {args.repeat} runs {max(walls):.2f} s); "
-          f"real-time factor {args.duration / wall:.1f}x (solver only {args.duration / solve:.1f}x; slowest run "
-          f"{args.duration / max(walls):.1f}x); target >= 5x; first 0.1 s run with the kernel's compilation or "
-          f"cache load {warm_s:.2f} s")
-    print(f"reduced-order ODE: {red.status}; wall time {wall_red:.3f} s (first call with compilation "
-          f"{compile_s:.2f} s); real-time factor {args.duration / wall_red:.0f}x")
-    print(f"ratio: the reduced model runs {wall / wall_red:.0f}x faster than the multibody on this bicycle")
+    print(f"one core (CPU time) {cpu:.2f} s: real-time factor {args.duration / cpu:.1f}x (slowest of {args.repeat} runs "
+          f"{args.duration / max(cpus):.1f}x); target >= 10x, goal 20x")
+    print(f"wall time {wall:.2f} s (solver {solve:.2f} s; slowest of {args.repeat} runs {max(walls):.2f} s): "
+          f"real-time factor {args.duration / wall:.1f}x (solver only {args.duration / solve:.1f}x); first 0.1 s run "
+          f"with the kernel's compilation or cache load {warm_s:.2f} s")
+    print(f"reduced-order ODE: {red.status}; one core (CPU time) {cpu_red:.3f} s (first call with compilation "
+          f"{compile_s:.2f} s): real-time factor {args.duration / cpu_red:.0f}x")
+    print(f"ratio (CPU time): the reduced model runs {cpu / cpu_red:.0f}x faster than the multibody on this bicycle")
     return 0 if res.status != "failed" else 1
 
 

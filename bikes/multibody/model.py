@@ -1,7 +1,10 @@
 """The Exudyn multibody bicycle: rigid bodies, revolute joints, rolling discs, tyre loads.
 
-Bodies (Euler-parameter nodes, inertia at the mass centre): rear wheel, rear frame + rider B, the
-light twist body T (only with a finite k_beta), front frame H, front wheel. The chain is the one of
+Bodies (inertia at the mass centre): rear wheel, rear frame + rider B, the light twist body T (only
+with a finite k_beta), front frame H, front wheel. The frames are on Euler-parameter nodes; each wheel
+is on a Tait-Bryan (Rxyz) node whose last rotation is the spin about the axle, so that no Jacobian entry
+depends on the spin angle (with Euler parameters modified Newton had to renew its Jacobian every
+~7 steps and took 6.7 iterations per step; now one Jacobian per run and 3.5 iterations per step). The chain is the one of
 `bikes.derivation` (see `bikes.multibody.kinematics`):
 
     rear wheel -(hub)- B -(beta joint, torsional spring-damper k_beta, c_beta)- T
@@ -12,8 +15,9 @@ Contact, both wheels on the road z = 0 (`CreateRollingDisc`):
 * ``contact="ideal"``: constrainedAxes [1, 1, 1], no slip at all (the Whipple/Meijaard bicycle);
 * ``contact="tyre"``: constrainedAxes [0, 1, 1], the lateral direction is free and carries the tyre
   lateral force Fy = Fz fy(alpha, gamma) at the contact point and the aligning torque Mz = Fz mz about
-  the road normal (loads with Python user functions). alpha and gamma are first-order relaxation
-  states (NodeGenericODE1/ObjectGenericODE1):  alpha' = (V/sigma_alpha)(alpha_hat - alpha), same for
+  the road normal. alpha and gamma are first-order relaxation states, the velocities of a generic
+  ODE2 node (`bikes.multibody._tyre_loads`: all tyre loads of both wheels are the generalised forces of
+  one ObjectGenericODE2, one compiled call per residual):  alpha' = (V/sigma_alpha)(alpha_hat - alpha), same for
   gamma, V the wheel centre's forward speed; alpha_hat = -atan(V_lat/V_long) from the material
   velocity of the contact point, gamma_hat = asin(z component of the axle). The normal load Fz:
 
@@ -88,6 +92,11 @@ DEFAULT_STEP_S = 1e-3
 # -0.10 % and 1e-6 kg -0.12 % (0.5 ms steps, measured): converged, at no cost in speed.
 TWIST_BODY_MASS_KG = 1e-5
 TWIST_BODY_INERTIA_KG_M2 = 1e-8
+WHEELS = ("rear_wheel", "front_wheel")
+# body axes of a wheel node in the wheel's nominal axes (Exudyn x forward, y left, z up): x, -z, y,
+# so that the body's z axis is the axle (rotation by -90 deg about x)
+WHEEL_FRAME = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+WHEEL_ANGLES_RAD = (-0.5 * math.pi, 0.0, 0.0)  # its Tait-Bryan angles
 
 _C = kin.C
 
@@ -96,6 +105,22 @@ def _exu():
     import exudyn as exu
 
     return exu
+
+
+class _StateViews:
+    """numpy views (no copy) of Exudyn's current and start-of-step coordinate vectors, taken once after
+    Assemble: fetching them in every user-function call cost ~2 us of ~20 us per Newton iteration.
+    Their memory stays put during a run (a fixed system is never resized); `moved` checks it afterwards."""
+
+    def bind(self, mbs, exu):
+        sd = mbs.systemData
+        Current, Start = exu.ConfigurationType.Current, exu.ConfigurationType.StartOfStep
+        self._fetch = lambda: (sd.GetODE2Coordinates(Current, False), sd.GetODE2Coordinates_t(Current, False),
+                               sd.GetODE2Coordinates(Start, False))
+        self.q, self.qt, self.q_start = self._fetch()
+
+    def moved(self) -> bool:
+        return any(a.ctypes.data != b.ctypes.data for a, b in zip(self._fetch(), (self.q, self.qt, self.q_start)))
 
 
 @dataclass
@@ -214,6 +239,7 @@ class MultibodyBicycle:
                                                RotationMatrix2EulerParameters)
 
         bike, geo = self.bike, self.geo
+        self._views = _StateViews()
         SC = exu.SystemContainer()
         mbs = SC.AddSystem()
         g = bike.geometry.gravity_m_s2
@@ -247,27 +273,30 @@ class MultibodyBicycle:
             R_now = _C @ now[name][1] @ _C
             v_now = _C @ vel[name][0]
             w_now = _C @ vel[name][1]
-            d = mbs.CreateRigidBody(
-                name=name, referencePosition=p_ref.tolist(), referenceRotationMatrix=np.eye(3),
-                inertia=RigidBodyInertia(mass=mass, inertiaTensor=inertia, com=[0.0, 0.0, 0.0],
-                                         inertiaTensorAtCOM=True),
-                gravity=gravity, show=False, returnDict=True)
-            node = d["nodeNumber"]
-            ep0 = np.array([1.0, 0.0, 0.0, 0.0])
-            ep = np.asarray(RotationMatrix2EulerParameters(R_now), float)
-            if ep[0] < 0:
-                ep = -ep
-            ep_t = np.asarray(AngularVelocity2EulerParameters_t(w_now, ep), float)  # at the actual orientation
-            mbs.SetNodeParameter(node, "initialCoordinates", list(p_now - p_ref) + list(ep - ep0))
-            mbs.SetNodeParameter(node, "initialVelocities", list(v_now) + list(ep_t))
-            nodes[name] = node
+            if name in WHEELS:
+                d = self._wheel_body(mbs, name, mass, inertia, p_ref, p_now, R_now, v_now, w_now, gravity)
+            else:
+                d = mbs.CreateRigidBody(
+                    name=name, referencePosition=p_ref.tolist(), referenceRotationMatrix=np.eye(3),
+                    inertia=RigidBodyInertia(mass=mass, inertiaTensor=inertia, com=[0.0, 0.0, 0.0],
+                                             inertiaTensorAtCOM=True),
+                    gravity=gravity, show=False, returnDict=True)
+                node = d["nodeNumber"]
+                ep0 = np.array([1.0, 0.0, 0.0, 0.0])
+                ep = np.asarray(RotationMatrix2EulerParameters(R_now), float)
+                if ep[0] < 0:
+                    ep = -ep
+                ep_t = np.asarray(AngularVelocity2EulerParameters_t(w_now, ep), float)  # at the actual orientation
+                mbs.SetNodeParameter(node, "initialCoordinates", list(p_now - p_ref) + list(ep - ep0))
+                mbs.SetNodeParameter(node, "initialVelocities", list(v_now) + list(ep_t))
+            nodes[name] = d["nodeNumber"]
             bodies[name] = d["bodyNumber"]
         ground = mbs.CreateGround(show=False)
 
         # ---- joints ------------------------------------------------------------------------
         joints = {}
         y_axis = [0.0, 1.0, 0.0]
-        joints["rear_hub"] = mbs.CreateRevoluteJoint(itemNumbers=[bodies["rear_frame"], bodies["rear_wheel"]],
+        joints["rear_hub"] = mbs.CreateRevoluteJoint(itemNumbers=[bodies["rear_wheel"], bodies["rear_frame"]],
                                                      position=(_C @ ref["rear_wheel"][0]).tolist(), axis=y_axis,
                                                      show=False)
         p_beta = (_C @ ref["twist"][0]).tolist()
@@ -290,7 +319,7 @@ class MultibodyBicycle:
             mbs.CreateTorsionalSpringDamper(itemNumbers=[carrier, bodies["front_frame"]], position=p_beta,
                                             axis=steer_axis, stiffness=k_steer, damping=c_steer,
                                             unlimitedRotations=False, show=False)
-        joints["front_hub"] = mbs.CreateRevoluteJoint(itemNumbers=[bodies["front_frame"], bodies["front_wheel"]],
+        joints["front_hub"] = mbs.CreateRevoluteJoint(itemNumbers=[bodies["front_wheel"], bodies["front_frame"]],
                                                       position=(_C @ ref["front_wheel"][0]).tolist(), axis=y_axis,
                                                       show=False)
 
@@ -302,7 +331,7 @@ class MultibodyBicycle:
         discs = {}
         for wheel, radius in (("rear_wheel", geo.rR), ("front_wheel", geo.rF)):
             discs[wheel] = mbs.CreateRollingDisc(bodyNumbers=[ground, bodies[wheel]], axisPosition=[0.0, 0.0, 0.0],
-                                                 axisVector=y_axis, discRadius=radius, planePosition=[0.0, 0.0, 0.0],
+                                                 axisVector=[0.0, 0.0, 1.0], discRadius=radius, planePosition=[0.0, 0.0, 0.0],
                                                  planeNormal=[0.0, 0.0, 1.0], constrainedAxes=axes, show=False)
 
         # ---- forward speed: rear wheel spin relative to the rear frame = v(t)/rR -----------------
@@ -354,92 +383,76 @@ class MultibodyBicycle:
             handles.ode1_node = self._add_tyres(mbs, eii, exu, nodes, bodies, discs, tyre_initial, sensors)
         return SC, mbs, handles
 
+    @staticmethod
+    def _wheel_body(mbs, name, mass, inertia, p_ref, p_now, R_now, v_now, w_now, gravity):
+        """A wheel on a Tait-Bryan (Rxyz) node whose LAST rotation, about the body's z axis, is the spin
+        (the axle): the spin angle enters no Jacobian entry, which Euler parameters of a spinning wheel
+        age by the spin angle per step."""
+        import exudyn as exu
+        from exudyn.rigidBodyUtilities import RigidBodyInertia, RotationMatrix2RotXYZ, RotXYZ2G
+
+        exudyn_axes = WHEEL_FRAME  # body x, y, z = wheel x, -z, y (the axle)
+        inertia_local = exudyn_axes.T @ inertia @ exudyn_axes
+        d = mbs.CreateRigidBody(
+            name=name, referencePosition=p_ref.tolist(), referenceRotationMatrix=exudyn_axes,
+            nodeType=exu.NodeType.RotationRxyz,
+            inertia=RigidBodyInertia(mass=mass, inertiaTensor=inertia_local, com=[0.0, 0.0, 0.0],
+                                     inertiaTensorAtCOM=True),
+            gravity=gravity, show=False, returnDict=True)
+        node = d["nodeNumber"]
+        ref_angles = np.asarray(RotationMatrix2RotXYZ(exudyn_axes), float)
+        angles = np.asarray(RotationMatrix2RotXYZ(R_now @ exudyn_axes), float)
+        rates = np.linalg.solve(np.asarray(RotXYZ2G(angles), float), w_now)
+        mbs.SetNodeParameter(node, "initialCoordinates", list(p_now - p_ref) + list(angles - ref_angles))
+        mbs.SetNodeParameter(node, "initialVelocities", list(v_now) + list(rates))
+        return d
+
     # ------------------------------------------------------------------------------------------
     def _add_tyres(self, mbs, eii, exu, nodes, bodies, discs, tyre_initial, sensors):
-        """Relaxation states and tyre loads: thin Python user functions around the compiled
-        `bikes.multibody._tyre_loads.evaluate`, which reads the wheel nodes' coordinates straight from
-        the system vectors (`GetODE2Coordinates(copy=False)`). The coordinate indices follow from the
-        order in which the nodes were added (checked after Assemble)."""
+        """Tyre loads and relaxation states as one `ObjectGenericODE2` on the two wheel nodes and a
+        relaxation node (`bikes.multibody._tyre_loads`): one Python call per residual, one per Jacobian."""
         from bikes._tyre_kernel import component_table
         from bikes.multibody import _tyre_loads as tl
 
         bike, geo = self.bike, self.geo
-
         static = bike.static_normal_loads_N()
-        # ODE2 indices: rigid-body nodes (7 coordinates each) in creation order, then the data-free rest
-        order = list(nodes)
-        i_rear = 7 * order.index("rear_wheel")
-        i_front = 7 * order.index("front_wheel")
-        x_index = 0  # the only ODE1 node
-        self._expected_indices = {"rear_wheel": i_rear, "front_wheel": i_front, "ode1": x_index}
-
-        n_ode1 = mbs.AddNode(eii.NodeGenericODE1(referenceCoordinates=[0.0] * 4, initialCoordinates=list(tyre_initial),
-                                                 numberOfODE1Coordinates=4))  # alpha_r, gamma_r, alpha_f, gamma_f
-        sd = mbs.systemData
-        Current = exu.ConfigurationType.Current
-        get_q = sd.GetODE2Coordinates
-        get_qt = sd.GetODE2Coordinates_t
-        get_x = sd.GetODE1Coordinates
         ref = kin.poses(geo, np.zeros(kin.N_Q))
         params = tl.parameters(
-            (i_rear, i_front), (geo.rR, geo.rF),
-            (float((_C @ ref["rear_wheel"][0])[2]), float((_C @ ref["front_wheel"][0])[2])), static,
+            (geo.rR, geo.rF), (float((_C @ ref["rear_wheel"][0])[2]), float((_C @ ref["front_wheel"][0])[2])), static,
             self.k_z_N_m, self.c_z_Ns_m, self.normal_load == "compliant",
-            bike.tyres.relaxation_length_alpha_m, bike.tyres.relaxation_length_gamma_m)
+            bike.tyres.relaxation_length_alpha_m, bike.tyres.relaxation_length_gamma_m, WHEEL_ANGLES_RAD[:2])
         table = component_table(self.tyre)
-        evaluate = tl.evaluate
-        out_rhs = np.zeros(tl.N_OUTPUTS)  # the relaxation right-hand side (called with trial states x)
-        out_load = np.zeros(tl.N_OUTPUTS)  # the wheel loads at the system's current state
-        out_load[tl.O_FZ_SPRING:tl.O_FZ_SPRING + 2] = static
-        out_load[tl.O_FZ:tl.O_FZ + 2] = static
+        # the relaxation node: its velocities are the tyre states alpha_r, gamma_r, alpha_f, gamma_f
+        n_relax = mbs.AddNode(eii.NodeGenericODE2(referenceCoordinates=[0.0] * 4, initialCoordinates=[0.0] * 4,
+                                                  initialCoordinates_t=list(tyre_initial), numberOfODE2Coordinates=4))
+        mass = np.zeros((tl.N_COORDINATES, tl.N_COORDINATES))
+        mass[tl.I_RELAX:, tl.I_RELAX:] = np.eye(4)
+        work = tl.workspace(params, table, static)
+        f = work[tl.W_F:tl.W_F + tl.N_COORDINATES]
+        jac = np.zeros((tl.N_COORDINATES, tl.N_COORDINATES))
+        forces, jacobian = tl.system_forces, tl.system_jacobian
+        # views of Exudyn's current state vectors (`_StateViews`): their memory stays put during a run
+        views = self._views
 
-        def rhs(mbs_, t, item, x):
-            x0, x1, x2, x3 = x
-            evaluate(get_q(Current, False), get_qt(Current, False), x0, x1, x2, x3, params, table, out_rhs)
-            return out_rhs[tl.O_RHS:tl.O_RHS + 4].tolist()
+        def force_uf(mbs_, t, item, q, qt):
+            forces(views.q, views.qt, work)
+            return f
 
-        mbs.AddObject(eii.ObjectGenericODE1(nodeNumbers=[n_ode1], rhsUserFunction=rhs))
+        def jacobian_uf(mbs_, t, item, q, qt, f_q, f_qt):
+            jacobian(views.q, views.qt, work, f_q, f_qt, jac)
+            return jac
 
-        def load_all():
-            x0, x1, x2, x3 = get_x(Current, False).tolist()
-            evaluate(get_q(Current, False), get_qt(Current, False), x0, x1, x2, x3, params, table, out_load)
-
-        # Exudyn evaluates the loads in the order they were added, all four at the same state: the rear
-        # force evaluates both wheels, the rear torque, front force and front torque take their parts.
-        # Each marks what it used; a load finding its part already used (the order broken) re-evaluates.
-        fresh = [False, False, False, False]
-
-        def make_loads(k):
-            o = tl.O_WRENCH + 6 * k
-
-            def take(slot, first):
-                if first or not fresh[slot]:
-                    load_all()
-                    fresh[:] = [True, True, True, True]
-                fresh[slot] = False
-
-            def force_uf(mbs_, t, lv):
-                take(2 * k, k == 0)
-                return out_load[o:o + 3].tolist()
-
-            def torque_uf(mbs_, t, lv):
-                take(2 * k + 1, False)
-                return out_load[o + 3:o + 6].tolist()
-
-            return force_uf, torque_uf
-
-        for k, wheel in enumerate(("rear_wheel", "front_wheel")):
-            force_uf, torque_uf = make_loads(k)
-            marker = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=bodies[wheel], localPosition=[0.0, 0.0, 0.0]))
-            mbs.AddLoad(eii.LoadForceVector(markerNumber=marker, loadVector=[0.0, 0.0, 0.0],
-                                            loadVectorUserFunction=force_uf))
-            mbs.AddLoad(eii.LoadTorqueVector(markerNumber=marker, loadVector=[0.0, 0.0, 0.0],
-                                             loadVectorUserFunction=torque_uf))
-        self._tyre_params, self._tyre_out = params, out_load
-        sensors["tyre_states"] = mbs.AddSensor(eii.SensorNode(nodeNumber=n_ode1,
-                                                               outputVariableType=exu.OutputVariableType.Coordinates,
+        self._tyre_work = work
+        self._tyre_object = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[nodes["rear_wheel"], nodes["front_wheel"], n_relax],
+                                            massMatrix=mass, forceUserFunction=force_uf,
+                                            jacobianUserFunction=jacobian_uf,
+                                            visualization=eii.VObjectGenericODE2(show=False)))
+        self._tyre_params = work[tl.W_P:tl.W_P + tl.N_PARAMETERS]
+        self._tyre_aux = work[tl.W_AUX:tl.W_AUX + tl.N_AUX]
+        sensors["tyre_states"] = mbs.AddSensor(eii.SensorNode(nodeNumber=n_relax,
+                                                               outputVariableType=exu.OutputVariableType.Coordinates_t,
                                                                storeInternal=True, writeToFile=False))
-        return n_ode1
+        return n_relax
 
     # ------------------------------------------------------------------------------------------
     def simulate(self, speed, duration_s: float, initial: dict | None = None, step_s: float = DEFAULT_STEP_S,
@@ -502,15 +515,15 @@ class MultibodyBicycle:
             max_wall_time_s = 60.0 + 20.0 * duration_s
         # ---- pre-step: normal loads, fall and wall-clock checks -------------------------------
         watch = {"fell": None, "why": "", "timeout": False, "deadline": 0.0}
-        i_frame = 7 * list(h.nodes).index("rear_frame") + 3  # its Euler parameters in the ODE2 coordinates
-        get_q = mbs.systemData.GetODE2Coordinates
+        i_frame = 0  # the rear frame's Euler parameters in the ODE2 coordinates, known after Assemble
+        views = self._views
         OV = exu.OutputVariableType
         disc_r, disc_f = h.discs["rear_wheel"], h.discs["front_wheel"]
         tyre_params = self._tyre_params if self.contact == "tyre" else None
-        tyre_out = self._tyre_out if self.contact == "tyre" else None
+        tyre_out = self._tyre_aux if self.contact == "tyre" else None
         use_constraint_loads = self.normal_load == "constraint"
         compliant = self.contact == "tyre" and self.normal_load == "compliant"
-        from bikes.multibody._tyre_loads import O_FZ, O_FZ_SPRING, P_FZ
+        from bikes.multibody._tyre_loads import A_FZ as O_FZ, A_FZ_SPRING as O_FZ_SPRING, P_FZ
         sin_limit = math.sin(min(roll_limit_rad, 1.5))
         get_time = mbs.systemData.GetTime
         Start = exu.ConfigurationType.StartOfStep
@@ -523,7 +536,7 @@ class MultibodyBicycle:
 
         def pre_step(mbs_, t):
             t_state = get_time(Start)  # the state is that at the start of the coming step
-            d0, e1, e2, e3 = get_q(Start, False)[i_frame:i_frame + 4].tolist()
+            d0, e1, e2, e3 = views.q_start[i_frame:i_frame + 4].tolist()
             # z component of the rear frame's y axis = sin(roll), from its Euler parameters (reference 1, 0, 0, 0)
             if abs(2.0 * (e2 * e3 + (1.0 + d0) * e1)) > sin_limit:
                 watch["fell"] = t_state
@@ -577,17 +590,13 @@ class MultibodyBicycle:
             mbs.Assemble()
         except Exception as exc:
             return self._empty_result(f"Exudyn Assemble failed: {type(exc).__name__}: {exc}", initial)
-        if list(mbs.systemData.GetNodeLTGODE2(h.nodes["rear_frame"]))[3] != i_frame:
-            raise RuntimeError("unexpected coordinate layout of the rear frame node")
+        i_frame = int(list(mbs.systemData.GetNodeLTGODE2(h.nodes["rear_frame"]))[3])
+        views.bind(mbs, exu)
         if self.contact == "tyre":
-            sd = mbs.systemData
-            for name in ("rear_wheel", "front_wheel"):
-                ltg = list(sd.GetNodeLTGODE2(h.nodes[name]))
-                i0 = self._expected_indices[name]
-                if ltg != list(range(i0, i0 + 7)):
-                    raise RuntimeError(f"unexpected coordinate layout of the {name} node: {ltg}")
-            if int(list(sd.GetNodeLTGODE1(h.ode1_node))[0]) != self._expected_indices["ode1"]:
-                raise RuntimeError("unexpected index of the tyre relaxation states")
+            from bikes.multibody import _tyre_loads as tl
+
+            ltg = list(mbs.systemData.GetObjectLTGODE2(self._tyre_object))
+            self._tyre_work[tl.W_LTG:tl.W_LTG + tl.N_COORDINATES] = ltg
         settings = self._settings(exu, duration_s, step_s, output_step_s, newton_tolerance, newton_contractivity)
         solver = exu.MainSolverImplicitSecondOrder()
         status, message = COMPLETED, ""
@@ -599,6 +608,8 @@ class MultibodyBicycle:
             ok = False
             message = f"{type(exc).__name__}: {exc}"
         wall = time.perf_counter() - t_start
+        if views.moved():  # never seen; the user functions would have read stale memory
+            ok, message = False, "Exudyn moved its state vectors during the run; the tyre loads are invalid"
         if not ok:
             from exudyn.solver import SolverErrorMessage
 
@@ -749,7 +760,7 @@ class MultibodyBicycle:
 
         def wheel(name, radius):
             R = rows[f"{name}.R"].reshape(n, 3, 3)
-            a = R[:, :, 1]
+            a = R[:, :, 2]  # the axle: body z of a wheel node
             w = rows[f"{name}.w"]
             v = rows[f"{name}.v"]
             h = np.stack([a[:, 1], -a[:, 0], np.zeros(n)], axis=1)
