@@ -18,8 +18,10 @@ import numpy as np
 from scipy.integrate import odeint
 
 from bikes import _integrator
+from bikes._progress import simulated_time_bar
 from bikes._tyre_kernel import tyre_eval
 from bikes.reduced import DEFAULT_PERTURBATION, STATE_NAMES, ReducedBicycle, initial_state
+from bikes.kicks import KickSchedule
 from bikes.result import COMPLETED, FAILED, FELL, SimulationResult
 from bikes.speed import as_profile
 
@@ -75,10 +77,14 @@ def _speed_table(profile, duration_s: float, dt_s: float = 0.01):
 def simulate_reduced(model: ReducedBicycle, speed, duration_s: float, initial: dict | None = None,
                      output_step_s: float = 0.002, rtol: float = 1e-8, atol: float = 1e-10,
                      chunk_s: float = 1.0, roll_limit_rad: float = ROLL_LIMIT_RAD,
-                     method: str = "auto") -> SimulationResult:
+                     method: str = "auto", kicks: KickSchedule | None = None,
+                     progress: bool = False) -> SimulationResult:
     """Simulate `model` for `duration_s` s at `speed` (m/s or a speed profile) from `initial`
     ({state name: value}, default a small roll- and steer-rate kick). Outputs every `output_step_s`.
-    `method`: "auto", "DOP853" (compiled explicit) or "LSODA" (scipy, stiff-capable)."""
+    `method`: "auto", "DOP853" (compiled explicit) or "LSODA" (scipy, stiff-capable).
+    `kicks`: state increments at scheduled times (multiples of `output_step_s`); the integrator
+    restarts from the kicked state, the output sample at a kick time is the state before it.
+    `progress`: a tqdm bar of the simulated time on stderr."""
     duration_s = float(duration_s)
     if not math.isfinite(duration_s) or duration_s <= 0:
         raise ValueError(f"duration_s must be a finite time > 0 s, got {duration_s!r}")
@@ -95,35 +101,11 @@ def simulate_reduced(model: ReducedBicycle, speed, duration_s: float, initial: d
             s.normal_loads_N[0], s.normal_loads_N[1], t_tab, v_tab)
     n_out = int(round(duration_s / output_step_s)) + 1
     t_all = np.linspace(0.0, duration_s, n_out)
-    X = np.full((12, n_out), np.nan)
-    X[:, 0] = x0
-    status, message, fall_time = COMPLETED, "", None
-    per_chunk = max(1, int(round(chunk_s / output_step_s)))
-    i = 0
-    while i < n_out - 1:
-        j = min(i + per_chunk, n_out - 1)
-        ok, solver_message, seg = _integrate(method, X[:, i], t_all[i:j + 1], args, packed, rtol, atol)
-        bad = (~np.isfinite(seg).all(axis=0)) | (np.abs(seg[5]) > roll_limit_rad) | (np.abs(seg[6]) > STEER_LIMIT_RAD)
-        if bad.any():
-            k = int(np.argmax(bad))
-            X[:, i:i + k] = seg[:, :k]
-            fall_time = float(t_all[i + k])
-            status = FELL
-            what = "roll" if np.isfinite(seg[5, k]) and abs(seg[5, k]) > roll_limit_rad else "steer"
-            message = (f"fell at t = {fall_time:.2f} s: |{what}| exceeded "
-                       f"{math.degrees(roll_limit_rad if what == 'roll' else STEER_LIMIT_RAD):.0f} deg")
-            n_keep = i + k
-            break
-        if not ok:
-            X[:, i:i + seg.shape[1]] = seg
-            status = FAILED
-            message = f"{method} stopped at t = {t_all[i]:.3f}..{t_all[j]:.3f} s: {solver_message}"
-            n_keep = i + 1
-            break
-        X[:, i:j + 1] = seg
-        i = j
-    else:
-        n_keep = n_out
+    kick_at = _kick_samples(kicks, output_step_s, n_out)
+    with simulated_time_bar(duration_s, model.name, progress) as bar:
+        X, n_keep, status, message, fall_time = _integrate_run(
+            method, x0, t_all, args, packed, rtol, atol, max(1, int(round(chunk_s / output_step_s))), kick_at,
+            roll_limit_rad, bar)
     t_s = t_all[:n_keep]
     X = X[:, :n_keep]
     v_s = np.interp(t_s, t_tab, v_tab)
@@ -134,6 +116,47 @@ def simulate_reduced(model: ReducedBicycle, speed, duration_s: float, initial: d
                     "c_delta_Nms_rad": model.c_delta_Nms_rad, "tyre_model": model.bike.tyres.model,
                     "initial": dict(DEFAULT_PERTURBATION if initial is None else initial),
                     "integrator": method, "rtol": rtol, "atol": atol})
+
+
+def _integrate_run(method, x0, t_all, args, packed, rtol, atol, per_chunk, kick_at, roll_limit_rad, bar):
+    """States X (12, len(t_all)) integrated chunk by chunk (at most `per_chunk` samples, ending at each
+    kick sample, from which the integrator restarts with the kicked state), stopped by a fall or a
+    solver failure: (X, samples kept, status, message, fall time or None)."""
+    n_out = t_all.size
+    X = np.full((12, n_out), np.nan)
+    X[:, 0] = x0
+    x_start = X[:, 0]
+    i = 0
+    while i < n_out - 1:
+        j = min(i + per_chunk, n_out - 1, *(k for k in kick_at if k > i))
+        ok, solver_message, seg = _integrate(method, x_start, t_all[i:j + 1], args, packed, rtol, atol)
+        bad = (~np.isfinite(seg).all(axis=0)) | (np.abs(seg[5]) > roll_limit_rad) | (np.abs(seg[6]) > STEER_LIMIT_RAD)
+        if bad.any():
+            k = int(np.argmax(bad))
+            X[:, i + 1:i + k] = seg[:, 1:k]
+            what = "roll" if np.isfinite(seg[5, k]) and abs(seg[5, k]) > roll_limit_rad else "steer"
+            fall_time = float(t_all[i + k])
+            return X, i + k, FELL, (f"fell at t = {fall_time:.2f} s: |{what}| exceeded "
+                                             f"{math.degrees(roll_limit_rad if what == 'roll' else STEER_LIMIT_RAD):.0f} deg"), fall_time
+        if not ok:
+            X[:, i + 1:i + seg.shape[1]] = seg[:, 1:]
+            return X, i + 1, FAILED, f"{method} stopped at t = {t_all[i]:.3f}..{t_all[j]:.3f} s: {solver_message}", None
+        X[:, i + 1:j + 1] = seg[:, 1:]
+        bar.update(t_all[j] - t_all[i])
+        x_start = X[:, j].copy()
+        if j in kick_at:  # the sample keeps the state before the kick
+            x_start[kick_at[j][0]] += kick_at[j][1]
+        i = j
+    return X, n_out, COMPLETED, "", None
+
+
+def _kick_samples(kicks: KickSchedule | None, output_step_s: float, n_out: int) -> dict[int, tuple[int, float]]:
+    """{output sample index: (state index, increment)} of the kicks inside the run."""
+    if kicks is None:
+        return {}
+    kicks.check_state(STATE_NAMES, "reduced-order ODE")
+    i_state = STATE_NAMES.index(kicks.state)
+    return {k: (i_state, dv) for k, dv in kicks.steps(output_step_s) if 0 < k < n_out - 1}
 
 
 def _choose_method(model: ReducedBicycle, v_tab: np.ndarray, method: str) -> str:

@@ -11,10 +11,11 @@ mathematics, not of a ride.
 
 `Kicks` add a random increment (Gaussian, standard deviation `std`, in the unit of the state) to one
 velocity state every `interval_s`: for the steer rate this is a short steer-torque impulse (a bump
-or a seam under the front tyre hitting the trail), of size I_steer * delta_rate. The run is
-integrated chunk by chunk through the model's ordinary `simulate()` (any model whose
-`simulate(initial=...)` takes its own `result.state_names`, such as `bikes.reduced.ReducedBicycle`),
-restarting each chunk from the previous end state plus the kick. Kicks are reproducible from `seed`.
+or a seam under the front tyre hitting the trail), of size I_steer * delta_rate. `simulate_ride`
+turns them into a `bikes.kicks.KickSchedule` and runs ONE simulation of the model, which applies the
+kicks itself (`model.simulate(..., kicks=schedule)`: the reduced model restarts its integrator at
+each kick, the multibody changes its velocities in its pre-step). The increments depend on `seed`
+only, so both models see the same kicks at the same times.
 """
 from __future__ import annotations
 
@@ -23,9 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bikes.result import COMPLETED, SimulationResult
+from bikes.kicks import KickSchedule
+from bikes.result import SimulationResult
 from bikes.speed import as_profile
-from scenarios.profiles import Shifted, check_number
+from scenarios.profiles import check_number
 from scenarios.sensors import rng_for
 
 KICK_STREAM = 17  # random stream of the kicks (independent of the sensor streams)
@@ -51,6 +53,14 @@ class Kicks:
     def increments(self, n: int) -> np.ndarray:
         return rng_for(self.seed, KICK_STREAM).normal(0.0, self.std, n)
 
+    def schedule(self, duration_s: float, output_step_s: float) -> KickSchedule:
+        """The kicks of a ride of `duration_s`: at every multiple of `interval_s` (rounded to the output
+        grid) before its end, the next of `increments`."""
+        every = max(1, int(round(self.interval_s / output_step_s))) * output_step_s
+        n = int(math.ceil(duration_s / every - 1e-9))
+        times = [k * every for k in range(1, n) if k * every < duration_s - 0.5 * output_step_s]
+        return KickSchedule(self.state, times, self.increments(n)[:len(times)])
+
     def to_dict(self) -> dict:
         return {"kind": "kicks", "std": self.std, "interval_s": self.interval_s, "state": self.state,
                 "seed": int(self.seed)}
@@ -58,60 +68,13 @@ class Kicks:
 
 def simulate_ride(model, profile, duration_s: float, initial: dict | None = None, kicks: Kicks | None = None,
                   output_step_s: float = 0.002, **options) -> SimulationResult:
-    """`model.simulate(profile, duration_s, initial, output_step_s=..)`, with `kicks` if given."""
+    """`model.simulate(profile, duration_s, initial, output_step_s=.., kicks=..)`: one run with the
+    kicks of `kicks` (if any; their schedule on the grid of `output_step_s`). `options` go to the
+    model (e.g. ``progress=True``)."""
     profile = as_profile(profile)
     duration_s = check_number(duration_s, "duration_s", 0.0, 1e5, low_open=True, unit="s")
-    if kicks is None or kicks.std == 0:
-        return model.simulate(profile, duration_s, initial=initial, output_step_s=output_step_s, **options)
-    steps_per_chunk = max(1, int(round(kicks.interval_s / output_step_s)))
-    chunk_s = steps_per_chunk * output_step_s
-    n_chunks = int(math.ceil(duration_s / chunk_s - 1e-9))
-    dv = kicks.increments(n_chunks)
-    pieces: list[SimulationResult] = []
-    offsets: list[float] = []
-    state = initial
-    t0 = 0.0
-    res = None
-    for k in range(n_chunks):
-        length = min(chunk_s, duration_s - t0)
-        if length < 0.5 * output_step_s:
-            break
-        length = max(length, output_step_s)
-        res = model.simulate(Shifted(profile, t0), length, initial=state, output_step_s=output_step_s, **options)
-        pieces.append(res)
-        offsets.append(t0)
-        if res.status != COMPLETED:
-            break
-        names = tuple(res.state_names)
-        if kicks.state not in names:
-            raise ValueError(f"disturbance.state {kicks.state!r} is not a state of {res.model}; states: {list(names)}")
-        end = res.states[:, -1]
-        state = {name: float(x) for name, x in zip(names, end)}
-        state[kicks.state] += float(dv[k])
-        t0 += length
-    return _concatenate(pieces, offsets, kicks)
-
-
-def _concatenate(pieces: list[SimulationResult], offsets: list[float], kicks: Kicks) -> SimulationResult:
-    """One result from consecutive chunks; each chunk's last sample is replaced by the next chunk's first."""
-    ts, outs, states = [], {k: [] for k in pieces[0].outputs}, []
-    for i, (res, t0) in enumerate(zip(pieces, offsets)):
-        n = res.t_s.size if i == len(pieces) - 1 else max(res.t_s.size - 1, 0)
-        ts.append(res.t_s[:n] + t0)
-        for k in outs:
-            outs[k].append(np.asarray(res.outputs[k])[:n])
-        if res.states is not None:
-            states.append(res.states[:, :n])
-    last, t_last = pieces[-1], offsets[-1]
-    fall = None if last.fall_time_s is None else last.fall_time_s + t_last
-    message = last.message
-    if last.status != COMPLETED:
-        message = f"chunk from ride time {t_last:.2f} s: {last.message}"
-        if fall is not None:
-            message = f"fell at ride time t = {fall:.2f} s ({last.message}, chunk time)"
-    params = dict(pieces[0].parameters)
-    params["disturbance"] = kicks.to_dict()
-    return SimulationResult(
-        t_s=np.concatenate(ts), outputs={k: np.concatenate(v) for k, v in outs.items()}, status=last.status,
-        message=message, model=last.model, states=np.concatenate(states, axis=1) if states else None,
-        state_names=last.state_names, fall_time_s=fall, sensor=last.sensor, parameters=params)
+    schedule = None if kicks is None or kicks.std == 0 else kicks.schedule(duration_s, output_step_s)
+    res = model.simulate(profile, duration_s, initial=initial, output_step_s=output_step_s, kicks=schedule, **options)
+    if schedule is not None:
+        res.parameters = dict(res.parameters, disturbance=kicks.to_dict())
+    return res

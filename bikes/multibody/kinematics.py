@@ -159,46 +159,60 @@ def solve_pitch(geo: Geometry, phi: float, delta: float, beta: float, theta0: fl
     return theta
 
 
-def body_velocities(geo: Geometry, q, u) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """{body: (velocity of the reference point, angular velocity)} in benchmark axes for q' = u."""
+def velocity_jacobians(geo: Geometry, q) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """{body: (Jv, Jw)}, (3, N_Q) each: velocity of the reference point = Jv q', angular velocity =
+    Jw q' (benchmark axes); central differences of `poses`."""
     q = np.asarray(q, float)
-    u = np.asarray(u, float)
     h = 1e-6
-    out = {name: (np.zeros(3), np.zeros(3)) for name in BODIES}
+    out = {name: (np.zeros((3, N_Q)), np.zeros((3, N_Q))) for name in BODIES}
     base = poses(geo, q)
     for i in range(N_Q):
-        if u[i] == 0.0:
-            continue
         dq = np.zeros(N_Q)
         dq[i] = h
         plus, minus = poses(geo, q + dq), poses(geo, q - dq)
         for name in BODIES:
-            dp = (plus[name][0] - minus[name][0]) / (2 * h)
-            dR = (plus[name][1] - minus[name][1]) / (2 * h)
-            W = dR @ base[name][1].T  # skew matrix of the angular velocity per unit q_i'
-            w = np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]]) * 0.5
-            out[name][0][:] += dp * u[i]
-            out[name][1][:] += w * u[i]
+            W = (plus[name][1] - minus[name][1]) / (2 * h) @ base[name][1].T  # skew matrix of omega per unit q_i'
+            out[name][0][:, i] = (plus[name][0] - minus[name][0]) / (2 * h)
+            out[name][1][:, i] = 0.5 * np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]])
     return out
 
 
-def contact_velocity(geo: Geometry, q, u, wheel: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def body_velocities(geo: Geometry, q, u, jac=None) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """{body: (velocity of the reference point, angular velocity)} in benchmark axes for q' = u
+    (`jac`: `velocity_jacobians(geo, q)` if already at hand)."""
+    u = np.asarray(u, float)
+    jac = velocity_jacobians(geo, q) if jac is None else jac
+    return {name: (Jv @ u, Jw @ u) for name, (Jv, Jw) in jac.items()}
+
+
+def _skew(r: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+
+
+def contact_map(geo: Geometry, q, wheel: str, jac=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Vc (3, N_Q): material velocity of the wheel's contact point = Vc q', heading unit vector w2,
+    lateral unit vector (right)) in benchmark axes."""
+    R = poses(geo, q)[wheel][1]
+    Jv, Jw = (velocity_jacobians(geo, q) if jac is None else jac)[wheel]
+    axle = R[:, 1]
+    r = contact_offset(axle, geo.rR if wheel == "rear_wheel" else geo.rF)
+    heading = np.array([-axle[1], axle[0], 0.0])  # axle (right) x down = forward
+    heading /= np.linalg.norm(heading)
+    lateral = np.array([-heading[1], heading[0], 0.0])  # down x forward = right
+    return Jv - _skew(r) @ Jw, heading, lateral  # v + omega x r
+
+
+def contact_velocity(geo: Geometry, q, u, wheel: str, jac=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(material velocity of the wheel's contact point, heading unit vector w2, lateral unit vector
     (right)) in benchmark axes."""
-    centre, R = poses(geo, q)[wheel]
-    v_c, w = body_velocities(geo, q, u)[wheel]
-    axle = R[:, 1]
-    radius = geo.rR if wheel == "rear_wheel" else geo.rF
-    r = contact_offset(axle, radius)
-    heading = np.cross(axle, np.array([0.0, 0.0, 1.0]))  # axle (right) x down = forward
-    heading /= np.linalg.norm(heading)
-    lateral = np.cross(np.array([0.0, 0.0, 1.0]), heading)  # down x forward = right
-    return v_c + np.cross(w, r), heading, lateral
+    Vc, heading, lateral = contact_map(geo, q, wheel, jac)
+    return Vc @ np.asarray(u, float), heading, lateral
 
 
 def consistent_speeds(geo: Geometry, q, speed: float, phi_d: float, delta_d: float, beta_d: float,
                       lateral_rear: float | None = 0.0, lateral_front: float | None = 0.0,
-                      yaw_rate: float | None = None, lateral_velocity: float | None = None) -> np.ndarray:
+                      yaw_rate: float | None = None, lateral_velocity: float | None = None,
+                      jac=None) -> np.ndarray:
     """Generalised speeds q' consistent with rolling for given roll, steer, twist rates.
 
     The rear wheel spins at -speed/rR relative to the rear frame (the speed definition the Exudyn
@@ -206,38 +220,31 @@ def consistent_speeds(geo: Geometry, q, speed: float, phi_d: float, delta_d: flo
     both contacts, the front contact staying on the road, and two lateral conditions: by default
     zero lateral slip at both contacts (`lateral_rear`, `lateral_front` = lateral material velocity
     of the contact point); a tyre model may instead prescribe `yaw_rate` and/or the rear contact's
-    `lateral_velocity` in the heading frame (then pass None for the lateral slip it replaces)."""
+    `lateral_velocity` in the heading frame (then pass None for the lateral slip it replaces).
+    The conditions are linear in q': rows c . q' = target. `jac`: `velocity_jacobians(geo, q)`."""
     q = np.asarray(q, float)
-    known = np.zeros(N_Q)
-    known[PHI], known[DELTA], known[BETA] = phi_d, delta_d, beta_d
-    known[SPIN_R] = -speed / geo.rR
+    jac = velocity_jacobians(geo, q) if jac is None else jac
+    Vr, hr, lr = contact_map(geo, q, "rear_wheel", jac)
+    Vf, hf, lf = contact_map(geo, q, "front_wheel", jac)
+    rows, targets = [hr @ Vr, hf @ Vf, Vf[2]], [0.0, 0.0, 0.0]
+    for c, target in ((lr @ Vr, lateral_rear), (lf @ Vf, lateral_front)):
+        if target is not None:
+            rows.append(c)
+            targets.append(target)
+    if yaw_rate is not None:
+        rows.append(np.eye(N_Q)[PSI])
+        targets.append(yaw_rate)
+    if lateral_velocity is not None:  # rear contact point (x, y) in the yaw frame
+        c = np.zeros(N_Q)
+        c[X], c[Y] = -math.sin(q[PSI]), math.cos(q[PSI])
+        rows.append(c)
+        targets.append(lateral_velocity)
     unknown = [X, Y, PSI, THETA, SPIN_F]
-
-    def residuals(u):
-        res = []
-        vr, hr, lr = contact_velocity(geo, q, u, "rear_wheel")
-        vf, hf, lf = contact_velocity(geo, q, u, "front_wheel")
-        res += [vr @ hr, vf @ hf, vf[2]]
-        if lateral_rear is not None:
-            res.append(vr @ lr - lateral_rear)
-        if lateral_front is not None:
-            res.append(vf @ lf - lateral_front)
-        psi = q[PSI]
-        if yaw_rate is not None:
-            res.append(u[PSI] - yaw_rate)
-        if lateral_velocity is not None:  # rear contact point (x, y) in the yaw frame
-            res.append(-math.sin(psi) * u[X] + math.cos(psi) * u[Y] - lateral_velocity)
-        return np.array(res)
-
-    r0 = residuals(known)
-    if r0.size != len(unknown):
-        raise ValueError(f"consistent_speeds: {r0.size} conditions for {len(unknown)} unknown speeds")
-    A = np.zeros((r0.size, len(unknown)))
-    for j, i in enumerate(unknown):
-        u = known.copy()
-        u[i] = 1.0
-        A[:, j] = residuals(u) - r0  # the conditions are linear in u
-    sol = np.linalg.solve(A, -r0)
-    u = known.copy()
-    u[unknown] = sol
+    if len(rows) != len(unknown):
+        raise ValueError(f"consistent_speeds: {len(rows)} conditions for {len(unknown)} unknown speeds")
+    u = np.zeros(N_Q)
+    u[PHI], u[DELTA], u[BETA] = phi_d, delta_d, beta_d
+    u[SPIN_R] = -speed / geo.rR
+    C = np.array(rows)
+    u[unknown] = np.linalg.solve(C[:, unknown], np.array(targets) - C @ u)
     return u

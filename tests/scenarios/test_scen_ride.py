@@ -4,7 +4,7 @@ import pytest
 
 from bikes import load_bike
 from bikes.reduced import ReducedBicycle
-from scenarios.profiles import ramp
+from scenarios.profiles import Shifted, ramp
 from scenarios.ride import Kicks, simulate_ride
 
 
@@ -26,10 +26,15 @@ def test_kicks_are_reproducible_and_chunks_join(model):
     first = a.t_s < 0.25  # before the first kick: identical to the plain run
     assert np.allclose(a.steer_rad[first], plain.steer_rad[first], atol=1e-12)
     assert np.allclose(a.speed_m_s, plain.speed_m_s)
-    # after the first kick the steer rate jumps by the first increment
+    # the one run equals the chunked construction: up to the kick, then a restart from the end state
+    # with the first increment added to the steer rate (the sample at the kick time is the state before it)
+    head = model.simulate(prof, 0.25)
+    state = dict(zip(head.state_names, head.states[:, -1]))
+    state["steer_rate_rad_s"] += kicks.increments(12)[0]
+    tail = model.simulate(Shifted(prof, 0.25), 0.25, initial=state)
     k = int(np.searchsorted(a.t_s, 0.25))
-    jump = a.steer_rate_rad_s[k] - plain.steer_rate_rad_s[k]
-    assert jump == pytest.approx(kicks.increments(12)[0], rel=0.05)
+    assert np.allclose(a.states[:, k], head.states[:, -1], rtol=0, atol=1e-12)
+    assert np.allclose(a.states[:, k + 1:k + tail.t_s.size], tail.states[:, 1:], rtol=1e-9, atol=1e-12)
     assert a.parameters["disturbance"]["std"] == 0.01
 
 
