@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from tyres import registry as tyre_registry
+
 try:  # Python 3.11+
     import tomllib
 except ModuleNotFoundError:  # pragma: no cover
@@ -209,20 +211,24 @@ _TYRE_FIELDS = [
     _Field("relaxation_length_alpha", "relaxation_length_alpha_m", "length", "positive"),
     _Field("relaxation_length_gamma", "relaxation_length_gamma_m", "length", "positive"),
 ]
-# Tyre coefficients: TOML key -> (coefficient name used by `tyres`, dimension)
-_TYRE_COEFFICIENTS = {
-    "C_falpha": ("C_falpha_1_rad", "per_angle"),
-    "C_fgamma": ("C_fgamma_1_rad", "per_angle"),
-    "C_malpha": ("C_malpha_m_rad", "length_per_angle"),
-    "C_mgamma": ("C_mgamma_m_rad", "length_per_angle"),
-    "A1": ("A1", "dimensionless"),
-    "A2": ("A2", "dimensionless"),
-    "A3": ("A3_m", "length"),
-    "A4": ("A4_m", "length"),
-    "A5": ("A5", "dimensionless"),
-    "A6": ("A6", "dimensionless"),
-}
-TYRE_MODELS = ("linear", "paper", "magic-formula")
+# The tyre laws and their coefficients (bike-file key -> (name, dimension)) are the registry's
+# (`tyres.registry`), read at each use so that a law registered later is known.
+
+
+class _RegisteredCoefficients(Mapping):
+    """Bike-file key -> (coefficient name, dimension) of every registered tyre law (a live view)."""
+
+    def __getitem__(self, key):
+        return tyre_registry.known_coefficients()[key]
+
+    def __iter__(self):
+        return iter(tyre_registry.known_coefficients())
+
+    def __len__(self):
+        return len(tyre_registry.known_coefficients())
+
+
+_TYRE_COEFFICIENTS = _RegisteredCoefficients()  # read by analysis.report
 
 # Short names accepted by `Bike.with_overrides` and the command line.
 ALIASES = {
@@ -339,8 +345,8 @@ class Bike:
         obj = getattr(self, section)
         where = f"override {path}"
         if section == "tyres" and attr == "model":
-            if value not in TYRE_MODELS:
-                raise BikeParameterError(f"{where}: tyre model must be one of {TYRE_MODELS}, got {value!r}")
+            if value not in tyre_registry.models():
+                raise BikeParameterError(f"{where}: tyre model must be one of {tyre_registry.models()}, got {value!r}")
             return dataclasses.replace(self, tyres=dataclasses.replace(obj, model=value))
         if section == "tyres" and attr.startswith("coefficients."):
             name = attr.split(".", 1)[1]
@@ -459,8 +465,8 @@ def bike_from_dict(data: Mapping, where: str = "<dict>") -> Bike:
         raise BikeParameterError(f"{where}: missing section [tyres]")
     t = data["tyres"]
     model = t.get("model")
-    if model not in TYRE_MODELS:
-        raise BikeParameterError(f"{where}: tyres.model must be one of {TYRE_MODELS}, got {model!r}")
+    if model not in tyre_registry.models():
+        raise BikeParameterError(f"{where}: tyres.model must be one of {tyre_registry.models()}, got {model!r}")
     tyre_values = {f.attr: _read_entry(t, f.key, f.dimension, f.rule, f"{where}: tyres", sources, f"tyres.{f.key}")
                    for f in _TYRE_FIELDS}
     coefficients = {name: _read_entry(t, key, dim, "finite", f"{where}: tyres", sources, f"tyres.{key}")

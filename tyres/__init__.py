@@ -7,12 +7,19 @@ shimmy" (VSD 2018), eqs. 1-14.  Axes x forward, y right, z down (Meijaard
 :mod:`tyres.characteristics` for the full sign convention.
 """
 
-from .characteristics import LinearTyre, MagicFormulaTyre, PaperTyre, TyreResponse, TyreSlopes
+from .characteristics import ComponentTyre, LinearTyre, MagicFormulaTyre, PaperTyre, Tyre, TyreResponse, TyreSlopes
+from .components import Component
 from .plot import plot_characteristics
-from .registry import MODELS, PAPER_COEFFICIENTS, PAPER_TABLE1, PAPER_TABLE2, make_tyre
+from .registry import PAPER_COEFFICIENTS, PAPER_TABLE1, PAPER_TABLE2, TyreLaw, make_tyre, models, register
 from .relaxation import Relaxation
 
 __all__ = [
+    "Tyre",
+    "ComponentTyre",
+    "Component",
+    "TyreLaw",
+    "register",
+    "models",
     "LinearTyre",
     "PaperTyre",
     "MagicFormulaTyre",
@@ -20,7 +27,6 @@ __all__ = [
     "TyreSlopes",
     "Relaxation",
     "make_tyre",
-    "MODELS",
     "PAPER_TABLE1",
     "PAPER_TABLE2",
     "PAPER_COEFFICIENTS",

@@ -56,8 +56,11 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import _validate as v
+from .components import ATAN, SIN, TANH, Component, check_table, component_value
 
 __all__ = [
+    "Tyre",
+    "ComponentTyre",
     "TyreResponse",
     "TyreSlopes",
     "LinearTyre",
@@ -125,8 +128,10 @@ def _sech2_array(u: np.ndarray) -> np.ndarray:
     return 4.0 * e / ((1.0 + e) * (1.0 + e))
 
 
-class _Tyre:
-    """Shared machinery: scale, camber-torque flag, broadcasting, slopes."""
+class Tyre:
+    """Shared machinery of every tyre law: scale, camber-torque flag, broadcasting, slopes, the
+    compiled form (`components`). A law implements `_components`, `_arrays`, `evaluate_scalar`,
+    `parameters` (or derives from `ComponentTyre`, which needs only `_components` and `parameters`)."""
 
     def __init__(self, scale: float, camber_torque: bool) -> None:
         self._frozen = False
@@ -153,6 +158,11 @@ class _Tyre:
 
     def _arrays(self, a: np.ndarray, g: np.ndarray) -> tuple:
         """Six outputs for float arrays ``a`` [rad], ``g`` [rad] (any broadcastable shapes)."""
+        raise NotImplementedError
+
+    def _components(self) -> tuple:
+        """The four unscaled components (`tyres.components.Component`: F vs alpha, F vs gamma, M vs
+        alpha, M vs gamma) of the characteristic."""
         raise NotImplementedError
 
     def evaluate_scalar(self, alpha: float, gamma: float) -> tuple[float, float, float, float, float, float]:
@@ -185,6 +195,14 @@ class _Tyre:
         shape = np.broadcast_shapes(a.shape, g.shape)
         return TyreResponse(*(_shaped(x, shape) for x in self._arrays(a, g)))
 
+    def components(self) -> np.ndarray:
+        """(4, 5) table (B, C, D, inner, outer) of the compiled kernels (`tyres.components`), scale and
+        camber_torque folded into D."""
+        t = check_table(self._components()).copy()
+        t[:, 2] *= self._scale
+        t[3, 2] *= self._k_twist
+        return t
+
     def slopes(self) -> TyreSlopes:
         """Effective small-angle slopes: scale applied, C_mgamma = 0 without camber torque."""
         cfa, cfg, cma, cmg = self._raw_slopes()
@@ -196,7 +214,7 @@ class _Tyre:
         cfa, cfg, cma, cmg = self._raw_slopes()
         return LinearTyre(cfa, cfg, cma, cmg, scale=self._scale, camber_torque=self._camber_torque)
 
-    def replace(self, **changes) -> "_Tyre":
+    def replace(self, **changes) -> "Tyre":
         """A new tyre of the same class with some constructor arguments changed."""
         return type(self)(**{**self.parameters(), **changes})
 
@@ -213,7 +231,28 @@ class _Tyre:
         return hash((type(self).__name__, tuple(self.parameters().items())))
 
 
-class LinearTyre(_Tyre):
+_Tyre = Tyre  # the former private name
+
+
+class ComponentTyre(Tyre):
+    """A tyre law given by its four components alone: a subclass implements `_components()` (unscaled
+    `Component` rows), `parameters()` and a constructor that calls ``super().__init__(scale,
+    camber_torque)``, sets its coefficients and ends with ``self._freeze()``."""
+
+    def _raw_slopes(self):
+        return tuple(float(component_value(row, np.zeros(1))[1][0]) for row in check_table(self._components()))
+
+    def _arrays(self, a, g):
+        t = self.components()
+        (fa, dfa), (fg, dfg) = component_value(t[0], a), component_value(t[1], g)
+        (ma, dma), (mg, dmg) = component_value(t[2], a), component_value(t[3], g)
+        return fa + fg, ma + mg, dfa, dfg, dma, dmg
+
+    def evaluate_scalar(self, alpha, gamma):
+        return tuple(float(np.reshape(x, -1)[0]) for x in self._arrays(np.array([float(alpha)]), np.array([float(gamma)])))
+
+
+class LinearTyre(Tyre):
     """Linear characteristics, eq. 3 (Table 1 of the paper).
 
     Fy/Fz = C_falpha*alpha + C_fgamma*gamma;  Mz/Fz = C_malpha*alpha + C_mgamma*gamma.
@@ -263,8 +302,11 @@ class LinearTyre(_Tyre):
         """Already linear: returns ``self`` (tyres are immutable)."""
         return self
 
+    def _components(self):
+        return tuple(Component(1.0, 1.0, slope) for slope in self._raw_slopes())
 
-class PaperTyre(_Tyre):
+
+class PaperTyre(Tyre):
     """Nonlinear characteristics of the paper, eqs. 6-9 (11-12), Table 2.
 
     Fy/Fz = A1 tanh(C_fgamma gamma / A1) + A2 tanh(C_falpha alpha / A2)
@@ -314,6 +356,12 @@ class PaperTyre(_Tyre):
         self._sCmg = s * kt * self.C_mgamma_m_rad
         self._sCma = s * self.C_malpha_m_rad
         self._freeze()
+
+    def _components(self):
+        return (Component(self.C_falpha_1_rad / self.A2, 1.0, self.A2, TANH),
+                Component(self.C_fgamma_1_rad / self.A1, 1.0, self.A1, TANH),
+                Component(self.A6, self.A5, self.A4_m, TANH, SIN),
+                Component(self.C_mgamma_m_rad / self.A3_m, 1.0, self.A3_m, TANH))
 
     @property
     def C_malpha_m_rad(self) -> float:
@@ -385,7 +433,7 @@ def _mf_B(slope_name: str, slope: float, D_name: str, D, C_name: str, C) -> tupl
     return slope / (C * D), C, D  # eq. 14: slope = D*C*B
 
 
-class MagicFormulaTyre(_Tyre):
+class MagicFormulaTyre(Tyre):
     """Simplified Magic Formula per component, eqs. 13-14 of the paper.
 
     Each of the four components is y = D sin(C atan(B x)) with x = alpha or
@@ -483,6 +531,9 @@ class MagicFormulaTyre(_Tyre):
     def coefficients(self) -> dict[str, tuple[float, float, float]]:
         """Unscaled (B [1/rad], C [-], D [-] or [m]) for falpha, fgamma, malpha, mgamma."""
         return dict(self._bcd)
+
+    def _components(self):
+        return tuple(Component(*self._bcd[comp], ATAN, SIN) for comp in ("falpha", "fgamma", "malpha", "mgamma"))
 
     def parameters(self):
         out: dict[str, Any] = dict(
