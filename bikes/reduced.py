@@ -24,21 +24,15 @@ With x the state: x' = (A0 + v A1 + k_beta A_kbeta + c_delta A_cdelta) x + Bf f(
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from bikes.linear import BETA, DELTA, LinearMechanics, Sensor
 from bikes.parameters import Bike, BikeParameterError
+from bikes.reduced_states import DEFAULT_PERTURBATION, IDX, N_STATES, STATE_NAMES, initial_state
+from bikes.simulate import simulate_reduced
 
-STATE_NAMES = (
-    "lateral_velocity_m_s", "yaw_rate_rad_s", "roll_rate_rad_s", "steer_rate_rad_s", "beta_rate_rad_s",
-    "roll_rad", "steer_rad", "beta_rad",
-    "slip_rear_rad", "slip_front_rad", "camber_rear_rad", "camber_front_rad",
-)
-N_STATES = len(STATE_NAMES)
-IDX = {name: i for i, name in enumerate(STATE_NAMES)}
 # Continuation parameters, in the order of the parameter vector p of `ContinuationSystem`.
 PARAMETERS = ("speed_m_s", "k_beta_Nm_rad", "c_delta_Nms_rad")
 
@@ -211,22 +205,8 @@ class ReducedBicycle:
     # ---- simulation ------------------------------------------------------------------------
     def simulate(self, speed, duration_s: float, initial: dict | None = None, **options):
         """Simulate; see `bikes.simulate.simulate_reduced` for the options."""
-        from bikes.simulate import simulate_reduced
-
         return simulate_reduced(self, speed, duration_s, initial=initial, **options)
 
 
-def initial_state(initial: dict | None) -> np.ndarray:
-    """A 12-state vector from {state_name: value}; unknown names are an error naming the choices."""
-    x0 = np.zeros(N_STATES)
-    for name, value in (initial or {}).items():
-        if name not in IDX:
-            raise ValueError(f"initial condition {name!r} is not a state; states: {list(STATE_NAMES)}")
-        value = float(value)
-        if not math.isfinite(value):
-            raise ValueError(f"initial condition {name} = {value!r} must be finite")
-        x0[IDX[name]] = value
-    return x0
-
-
-DEFAULT_PERTURBATION = {"roll_rate_rad_s": 0.05, "steer_rate_rad_s": 0.2}
+__all__ = ["ReducedBicycle", "StateMatrices", "STATE_NAMES", "N_STATES", "IDX", "PARAMETERS", "DEFAULT_PERTURBATION",
+           "initial_state"]

@@ -12,6 +12,7 @@ fall ends it cleanly with its time.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
@@ -20,10 +21,13 @@ from scipy.integrate import odeint
 from bikes import _integrator
 from bikes._progress import simulated_time_bar
 from bikes._tyre_kernel import tyre_eval
-from bikes.reduced import DEFAULT_PERTURBATION, STATE_NAMES, ReducedBicycle, initial_state
+from bikes.reduced_states import DEFAULT_PERTURBATION, STATE_NAMES, initial_state
 from bikes.kicks import KickSchedule
 from bikes.result import COMPLETED, FAILED, FELL, SimulationResult
 from bikes.speed import as_profile
+
+if TYPE_CHECKING:
+    from bikes.reduced import ReducedBicycle
 
 # Tyre time constants below this make the relaxation states stiff: use the implicit-capable LSODA.
 STIFF_TIME_CONSTANT_S = 2e-3
