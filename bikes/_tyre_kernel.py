@@ -6,12 +6,10 @@ columns B, C, D, inner, outer). `tyre_eval` sums them; `tyres` stays the referen
 """
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
-from tyres.components import ATAN, SIN, TANH, check_table
+from tyres.components import check_table, component_value
 
 
 def component_table(tyre) -> np.ndarray:
@@ -19,30 +17,14 @@ def component_table(tyre) -> np.ndarray:
     return check_table(tyre.components())
 
 
-@numba.njit(cache=True)
-def _component(x, row):
-    """Value and derivative of one component at x."""
-    B, C, D, inner, outer = row[0], row[1], row[2], int(row[3]), int(row[4])
-    u = B * x
-    if inner == TANH:
-        s = math.tanh(u)
-        ds = B * (1.0 - s * s)
-    elif inner == ATAN:
-        s = math.atan(u)
-        ds = B / (1.0 + u * u)
-    else:
-        s = u
-        ds = B
-    if outer == SIN:
-        return D * math.sin(C * s), D * C * math.cos(C * s) * ds
-    return D * C * s, D * C * ds
+_value = numba.njit(cache=True)(component_value)  # the numpy reference of `tyres.components`, compiled
 
 
 @numba.njit(cache=True)
 def tyre_eval(alpha, gamma, table):
     """(fy, mz_m, dfy_dalpha, dfy_dgamma, dmz_dalpha, dmz_dgamma) like `Tyre.evaluate_scalar`."""
-    fa, dfa = _component(alpha, table[0])
-    fg, dfg = _component(gamma, table[1])
-    ma, dma = _component(alpha, table[2])
-    mg, dmg = _component(gamma, table[3])
+    fa, dfa = _value(table[0], alpha)
+    fg, dfg = _value(table[1], gamma)
+    ma, dma = _value(table[2], alpha)
+    mg, dmg = _value(table[3], gamma)
     return fa + fg, ma + mg, dfa, dfg, dma, dmg

@@ -36,9 +36,10 @@ class Component(NamedTuple):
     outer: int = IDENTITY
 
 
-def component_value(row, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(y, dy/dx) of one component for an array x [rad]."""
-    B, C, D, inner, outer = (float(row[0]), float(row[1]), float(row[2]), int(row[3]), int(row[4]))
+def component_value(row, x):
+    """(y, dy/dx) of one component at x [rad]: a float, or a numpy array (then dy/dx may be a float
+    to broadcast). Written for numpy and numba alike: `bikes._tyre_kernel` compiles this function."""
+    B, C, D, inner, outer = row[0], row[1], row[2], int(row[3]), int(row[4])
     u = B * x
     if inner == TANH:
         s = np.tanh(u)
@@ -47,7 +48,8 @@ def component_value(row, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         s = np.arctan(u)
         ds = B / (1.0 + u * u)
     else:
-        s, ds = u, np.full_like(u, B)
+        s = u
+        ds = B + 0.0 * u
     if outer == SIN:
         return D * np.sin(C * s), D * C * np.cos(C * s) * ds
     return D * C * s, D * C * ds

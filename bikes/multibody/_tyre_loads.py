@@ -165,29 +165,26 @@ def forces(q, qt, p, table, f, aux):
 def jacobian(q, qt, p, table, f_q, f_qt, J):
     """J = -(f_q df/dq + f_qt df/dqt): the Jacobian of the object's left-hand side as Exudyn's
     `jacobianUserFunction` wants it; central differences (step 1e-7 (1 + |x|))."""
-    n = q.size
-    fp = np.empty(n)
-    fm = np.empty(n)
-    aux = np.empty(N_AUX)
-    x = q.copy()
-    xt = qt.copy()
+    J[:, :] = 0.0
+    x, xt = q.copy(), qt.copy()
+    _add_difference_columns(x, x, xt, f_q, p, table, J)
+    _add_difference_columns(xt, x, xt, f_qt, p, table, J)
+
+
+@numba.njit(cache=True)
+def _add_difference_columns(v, x, xt, factor, p, table, J):
+    """J[:, j] -= factor * d forces / d v[j] for each j; `v` is `x` or `xt`, perturbed in place."""
+    if factor == 0.0:
+        return
+    n = v.size
+    fp, fm, aux = np.empty(n), np.empty(n), np.empty(N_AUX)
     for j in range(n):
-        J[:, j] = 0.0
-        if f_q != 0.0:
-            h = 1e-7 * (1.0 + abs(q[j]))
-            x[j] = q[j] + h
-            forces(x, qt, p, table, fp, aux)
-            x[j] = q[j] - h
-            forces(x, qt, p, table, fm, aux)
-            x[j] = q[j]
-            for k in range(n):
-                J[k, j] -= f_q * (fp[k] - fm[k]) / (2.0 * h)
-        if f_qt != 0.0:
-            h = 1e-7 * (1.0 + abs(qt[j]))
-            xt[j] = qt[j] + h
-            forces(q, xt, p, table, fp, aux)
-            xt[j] = qt[j] - h
-            forces(q, xt, p, table, fm, aux)
-            xt[j] = qt[j]
-            for k in range(n):
-                J[k, j] -= f_qt * (fp[k] - fm[k]) / (2.0 * h)
+        v0 = v[j]
+        h = 1e-7 * (1.0 + abs(v0))
+        v[j] = v0 + h
+        forces(x, xt, p, table, fp, aux)
+        v[j] = v0 - h
+        forces(x, xt, p, table, fm, aux)
+        v[j] = v0
+        for k in range(n):
+            J[k, j] -= factor * (fp[k] - fm[k]) / (2.0 * h)
