@@ -40,7 +40,9 @@ OUTPUT_NAMES = ("M", "G", "Kg", "Bt", "H", "J", "Gam", "JS")
 
 
 def _derive():
-    """Return {name: sympy Matrix} of the linear terms (see module docstring)."""
+    """Return {name: sympy Matrix} of the linear terms (see module docstring). One function of ~140
+    lines on purpose: a single Kane's-method derivation (frames, points, velocities, forces,
+    linearisation) that reads top to bottom, its steps sharing a dozen frames and symbols."""
     import sympy as sm
     import sympy.physics.mechanics as me
 
