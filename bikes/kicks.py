@@ -4,7 +4,8 @@ A `KickSchedule` says: at time times_s[k], add increments[k] to the state `state
 model's `STATE_NAMES`, in that state's unit). `scenarios.ride.Kicks` builds one from a seed; the
 models apply it without restarting (`ReducedBicycle.simulate(..., kicks=)` restarts its integrator at
 each kick time, `MultibodyBicycle.simulate(..., kicks=)` changes the velocities in its pre-step).
-An output sample at a kick time holds the state just before the kick.
+An output sample at a kick time holds the state just after the kick (as when a run restarts from the
+kicked state).
 """
 from __future__ import annotations
 

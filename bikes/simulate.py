@@ -6,8 +6,9 @@ Integrators (`method`):
   time constant sigma/v ~ 7 ms is not stiff against the 130 ms wobble period.
 - "LSODA" (default when sigma/v < 2 ms, e.g. the Whipple limit sigma -> 0): scipy `odeint`, which
   switches between Adams and BDF by itself, with the analytic Jacobian.
-The speed profile is tabulated (linear interpolation). A run is integrated in chunks so that a
-fall ends it cleanly with its time.
+The speed profile is tabulated (linear interpolation). A run is integrated in chunks (of at most
+`chunk_s`, ending at each scheduled kick, from which the integrator restarts with the kicked state)
+so that a fall ends it cleanly with its time.
 """
 from __future__ import annotations
 
@@ -87,7 +88,7 @@ def simulate_reduced(model: ReducedBicycle, speed, duration_s: float, initial: d
     ({state name: value}, default a small roll- and steer-rate kick). Outputs every `output_step_s`.
     `method`: "auto", "DOP853" (compiled explicit) or "LSODA" (scipy, stiff-capable).
     `kicks`: state increments at scheduled times (multiples of `output_step_s`); the integrator
-    restarts from the kicked state, the output sample at a kick time is the state before it.
+    restarts from the kicked state, which the output sample at the kick time holds.
     `progress`: a tqdm bar of the simulated time on stderr."""
     duration_s = float(duration_s)
     if not math.isfinite(duration_s) or duration_s <= 0:
@@ -147,9 +148,9 @@ def _integrate_run(method, x0, t_all, args, packed, rtol, atol, per_chunk, kick_
             return X, i + 1, FAILED, f"{method} stopped at t = {t_all[i]:.3f}..{t_all[j]:.3f} s: {solver_message}", None
         X[:, i + 1:j + 1] = seg[:, 1:]
         bar.update(t_all[j] - t_all[i])
-        x_start = X[:, j].copy()
-        if j in kick_at:  # the sample keeps the state before the kick
-            x_start[kick_at[j][0]] += kick_at[j][1]
+        if j in kick_at:  # the sample at the kick time holds the kicked state
+            X[kick_at[j][0], j] += kick_at[j][1]
+        x_start = X[:, j]
         i = j
     return X, n_out, COMPLETED, "", None
 

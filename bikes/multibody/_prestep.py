@@ -3,7 +3,8 @@
 `StepMonitor` ends the run at a fall (|roll| beyond the limit, a negative normal load) or at the
 wall-clock limit, records the normal loads of every step, feeds the lagged constraint forces to the
 tyres (``normal_load="constraint"``), applies the scheduled kicks (`bikes.kicks.KickSchedule`) and
-moves the progress bar. A kick changes velocities only, in place, at the start of a step: for a rate
+moves the progress bar. A kick changes velocities only, in place, at the start of a step (the sensor
+values just after it replace the output sample of that time, `after_kick`): for a rate
 (roll, steer, twist; with tyres also yaw rate and lateral velocity) the other independent speeds are
 held and the dependent ones follow from rolling (`kinematics.consistent_speeds`), exactly as a restart
 from the kicked state would set them, but the positions, tyre deflections and relaxation states stay
@@ -33,7 +34,8 @@ def kickable_states(tyres: bool, rigid: bool) -> tuple[str, ...]:
 
 class Records:
     """Per-step samples (time, rear and front contact force (3 each), the two normal loads the tyres
-    used), preallocated: a list of tuples per step cost more than the step's Python work."""
+    used), preallocated (a list of tuples per step cost more than the step's Python work); they grow
+    when the solver shortens steps."""
 
     def __init__(self, n_steps: int):
         self.t = np.empty(n_steps + 2)
@@ -43,6 +45,8 @@ class Records:
 
     def add(self, t: float, force_r, force_f, loads) -> None:
         k = self.n
+        if k == self.t.size:
+            self.t, self.force, self.load = (np.concatenate([a, np.empty_like(a)]) for a in (self.t, self.force, self.load))
         self.t[k] = t
         self.force[k, :3] = force_r
         self.force[k, 3:] = force_f
@@ -62,6 +66,7 @@ class StepMonitor:
         self.kick_state = kicks.state if kicks is not None else None
         self.i_frame = 0
         self.last = None  # the previous step's constraint forces (rigid contact)
+        self.after_kick = []  # (time, {sensor key: values just after the kick})
         self.shown = 0.0
 
     def start(self, mbs, exu) -> None:
@@ -82,6 +87,9 @@ class StepMonitor:
             return False
         if self.kicks and round(t_state / self.run.step_s) >= self.kicks[0][0]:
             self._kick(mbs, self.kicks.pop(0)[1])
+            # the output sample at the kick time was stored before the kick: keep the kicked state for it
+            self.after_kick.append((t_state, {k: np.asarray(mbs.GetSensorValues(s), float)
+                                              for k, s in self.h.sensors.items()}))
         if t_state - self.shown >= 0.1:
             self.show(t_state)
         if time.perf_counter() > self.deadline:

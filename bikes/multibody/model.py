@@ -259,8 +259,8 @@ class MultibodyBicycle:
         (``normal_load="constraint"``): a lag-free feedback of the constraint force can go unstable
         numerically; 5 ms (32 Hz) keeps it stable at a 14 deg phase lag at an 8 Hz wobble;
         kicks: state increments at scheduled times (multiples of `step_s`; `kickable_states`), applied
-        in the same run (`bikes.multibody._prestep`); an output sample at a kick time is the state
-        before it; progress: a tqdm bar of the simulated time on stderr.
+        in the same run (`bikes.multibody._prestep`); an output sample at a kick time holds the kicked
+        state; progress: a tqdm bar of the simulated time on stderr.
 
         A fall (|roll| > `roll_limit_rad`, a negative normal load, or a solver failing at a large
         roll) ends the run with status "fell" and its time; any other solver failure gives "failed"
@@ -299,6 +299,7 @@ class MultibodyBicycle:
         if views.moved():  # never seen; the user functions would have read stale memory
             ok, message = False, "Exudyn moved its state vectors during the run; the tyre loads are invalid"
         data = {key: mbs.GetSensorStoredData(s) for key, s in h.sensors.items()}
+        _kicked_samples(data, monitor.after_kick)
         return self._result(data, records, run, monitor, ok, message, t_fail, initial, wall)
 
     def _run_settings(self, duration_s, step_s, output_step_s, roll_limit_rad, max_wall_time_s, newton_tolerance,
@@ -389,7 +390,7 @@ class MultibodyBicycle:
         rows = {k: v[keep, 1:] for k, v in data.items()}
         t = t[keep]
         rows.update(self._load_rows(records, t))
-        outputs, states = self._outputs(t, rows, None)
+        outputs, states = self._outputs(t, rows)
         return SimulationResult(
             t_s=t, outputs=outputs, status=status, message=message, model=self.name, states=states,
             state_names=STATE_NAMES, fall_time_s=fall_time, sensor=self.sensor_description(),
@@ -427,7 +428,7 @@ class MultibodyBicycle:
         load = np.stack([np.interp(t, tr, records.load[:n, c]) for c in range(2)], axis=1)
         return {"rear_wheel.force": force[:, :3], "front_wheel.force": force[:, 3:], "tyre_load": load}
 
-    def _outputs(self, t, rows, profile):
+    def _outputs(self, t, rows):
         """(outputs, states) from the sensor rows (`bikes.multibody.outputs`)."""
         out = mo.frame_angles(rows)
         out.update(mo.rear_motion(rows, self.geo, out["yaw_rad"]))
@@ -441,6 +442,16 @@ class MultibodyBicycle:
         out.update(mo.tyre_outputs(rows, self.geo, self.tyre, tyres, loads))
         out["lateral_acceleration_g"] = mo.lateral_acceleration_g(rows, self.bike.geometry.gravity_m_s2)
         return out, np.vstack([out[name] for name in STATE_NAMES])
+
+
+def _kicked_samples(data: dict, after_kick) -> None:
+    """Replace the stored samples at the kick times (recorded before the kicks) by the sensor values
+    just after them, as a run restarted from the kicked state would begin."""
+    t = data["rear_frame.R"][:, 0]
+    for t_kick, values in after_kick:
+        i = np.flatnonzero(np.abs(t - t_kick) < 1e-9)
+        for key, row in values.items():
+            data[key][i, 1:] = row
 
 
 def _settings(exu, run: RunSettings):

@@ -27,14 +27,17 @@ def test_kicks_are_reproducible_and_chunks_join(model):
     assert np.allclose(a.steer_rad[first], plain.steer_rad[first], atol=1e-12)
     assert np.allclose(a.speed_m_s, plain.speed_m_s)
     # the one run equals the chunked construction: up to the kick, then a restart from the end state
-    # with the first increment added to the steer rate (the sample at the kick time is the state before it)
+    # with the first increment added to the steer rate (the sample at the kick time is the kicked state)
     head = model.simulate(prof, 0.25)
     state = dict(zip(head.state_names, head.states[:, -1]))
     state["steer_rate_rad_s"] += kicks.increments(12)[0]
     tail = model.simulate(Shifted(prof, 0.25), 0.25, initial=state)
     k = int(np.searchsorted(a.t_s, 0.25))
-    assert np.allclose(a.states[:, k], head.states[:, -1], rtol=0, atol=1e-12)
-    assert np.allclose(a.states[:, k + 1:k + tail.t_s.size], tail.states[:, 1:], rtol=1e-9, atol=1e-12)
+    assert np.allclose(a.states[:, k], tail.states[:, 0], rtol=0, atol=1e-12)
+    n = tail.t_s.size - 1  # up to the next kick (its sample holds the next kicked state)
+    assert np.allclose(a.states[:, k:k + n], tail.states[:, :n], rtol=1e-9, atol=1e-12)
+    jump = a.steer_rate_rad_s[k] - plain.steer_rate_rad_s[k]
+    assert jump == pytest.approx(kicks.increments(12)[0], rel=1e-9)
     assert a.parameters["disturbance"]["std"] == 0.01
 
 

@@ -28,9 +28,9 @@ def test_a_kick_equals_a_restart_from_the_kicked_state():
     state["steer_rate_rad_s"] += 0.1
     tail = mb.simulate(5.0, 1.0, initial=state)
     k = int(np.searchsorted(one.t_s, 0.5))
-    assert np.allclose(one.states[:, k], head.states[:, -1], atol=1e-12)  # the sample before the kick
+    assert np.allclose(one.states[:, k - 1], head.states[:, -2], atol=1e-12)  # before the kick: the same run
     for name in ("steer_rate_rad_s", "roll_rate_rad_s", "yaw_rate_rad_s", "steer_rad"):
-        a, b = getattr(one, name)[k + 1:], getattr(tail, name)[1:]
+        a, b = getattr(one, name)[k:], getattr(tail, name)  # from the kicked state on
         assert np.abs(a - b).max() < 1e-3 * np.abs(b).max(), name
 
 
@@ -46,7 +46,7 @@ def test_both_models_answer_the_same_kick_alike():
     k = int(np.searchsorted(mb.t_s, 0.5))
     for name, tol in (("steer_rate_rad_s", 0.03), ("roll_rate_rad_s", 0.015), ("yaw_rate_rad_s", 0.025)):
         a, b = getattr(mb, name), getattr(red, name)
-        assert np.abs(a[:k + 1]).max() < 1e-12  # nothing moves before the kick
+        assert np.abs(a[:k]).max() < 1e-12  # nothing moves before the kick
         a, b = a[k:], b[k:]
         assert np.abs(a - b).max() < tol * np.abs(b).max(), name
 

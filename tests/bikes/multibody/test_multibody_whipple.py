@@ -219,7 +219,8 @@ def test_tyre_mode_with_rigid_frame_and_dampers():
 
 
 def test_a_run_restarts_from_its_end_state(tyre_bike):
-    """scenarios.ride restarts a model from `states[:, -1]` (random kicks between chunks)."""
+    """A run can start from another run's end state `states[:, -1]` (e.g. the hysteresis study's
+    quasi-static check starts constant-speed rides from states taken during a ramp)."""
     model = MultibodyBicycle(tyre_bike, contact="tyre")
     ini = {"roll_rate_rad_s": 0.02, "steer_rate_rad_s": 0.05}
     full = model.simulate(8.0, 1.0, initial=ini, output_step_s=0.01)
