@@ -7,9 +7,10 @@ from __future__ import annotations
 import json
 import math
 
-from bikes.parameters import _OPTIONAL_SECTIONS, _RULE_TEXT, _SECTIONS, _TYRE_COEFFICIENTS, _TYRE_FIELDS, TYRE_MODELS, \
+from bikes.parameters import _OPTIONAL_SECTIONS, _RULE_TEXT, _SECTIONS, _TYRE_COEFFICIENTS, _TYRE_FIELDS, \
     Bike, RiderArms, _Field, _si_unit
 from bikes.physical_ranges import BIKE_DIMENSIONS
+from tyres import registry as tyre_registry
 
 SECTION_DOCS = {
     "geometry": "Axes x forward, y right, z down; origin at the rear contact point, upright.",
@@ -91,7 +92,7 @@ def commented_toml(bike: Bike) -> str:
             section = s
             out += ["", f"# {SECTION_DOCS.get(s, '')}".rstrip(), f"[{s}]"]
             if s == "tyres":
-                out += [f"# tyre law: one of {', '.join(TYRE_MODELS)}", f"model = {_toml_value(bike.tyres.model)}"]
+                out += [f"# tyre law: one of {', '.join(tyre_registry.models())}", f"model = {_toml_value(bike.tyres.model)}"]
         unit = _si_unit(spec.dimension)
         doc = FIELD_DOCS.get(key, "tyre characteristic coefficient (Tomiati 2018, Table 2)")
         out.append(f"# {doc}, {unit}: {_rule_text(spec)}")

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from bikes.physical_ranges import BIKE_DIMENSIONS, describe_value, suggest
+from tyres import registry as tyre_registry
 
 DATA_DIR = Path(__file__).parent / "data"
 
@@ -206,20 +207,24 @@ _TYRE_FIELDS = [
     _Field("relaxation_length_alpha", "relaxation_length_alpha_m", "length", "positive"),
     _Field("relaxation_length_gamma", "relaxation_length_gamma_m", "length", "positive"),
 ]
-# Tyre coefficients: TOML key -> (coefficient name used by `tyres`, dimension)
-_TYRE_COEFFICIENTS = {
-    "C_falpha": ("C_falpha_1_rad", "per_angle"),
-    "C_fgamma": ("C_fgamma_1_rad", "per_angle"),
-    "C_malpha": ("C_malpha_m_rad", "length_per_angle"),
-    "C_mgamma": ("C_mgamma_m_rad", "length_per_angle"),
-    "A1": ("A1", "dimensionless"),
-    "A2": ("A2", "dimensionless"),
-    "A3": ("A3_m", "length"),
-    "A4": ("A4_m", "length"),
-    "A5": ("A5", "dimensionless"),
-    "A6": ("A6", "dimensionless"),
-}
-TYRE_MODELS = ("linear", "paper", "magic-formula")
+# The tyre laws and their coefficients (bike-file key -> (name, dimension)) are the registry's
+# (`tyres.registry`), read at each use so that a law registered later is known.
+
+
+class _RegisteredCoefficients(Mapping):
+    """Bike-file key -> (coefficient name, dimension) of every registered tyre law (a live view)."""
+
+    def __getitem__(self, key):
+        return tyre_registry.known_coefficients()[key]
+
+    def __iter__(self):
+        return iter(tyre_registry.known_coefficients())
+
+    def __len__(self):
+        return len(tyre_registry.known_coefficients())
+
+
+_TYRE_COEFFICIENTS = _RegisteredCoefficients()  # read by analysis.report
 
 # Short names accepted by `Bike.with_overrides` and the command line.
 ALIASES = {
@@ -373,8 +378,9 @@ class Bike:
         obj = getattr(self, section)
         where = f"override {path}"
         if section == "tyres" and attr == "model":
-            if value not in TYRE_MODELS:
-                raise BikeParameterError(f"{where}: got {value!r}; tyre model must be one of {', '.join(TYRE_MODELS)}")
+            if value not in tyre_registry.models():
+                raise BikeParameterError(f"{where}: got {value!r}; tyre model must be one of "
+                                         f"{', '.join(tyre_registry.models())}")
             return dataclasses.replace(self, tyres=dataclasses.replace(obj, model=value))
         if section == "tyres" and attr.startswith("coefficients."):
             name = attr.split(".", 1)[1]
@@ -528,8 +534,9 @@ def bike_from_dict(data: Mapping, where: str = "<dict>") -> Bike:
     t = _check_keys(data["tyres"], ["model", *(f.key for f in _TYRE_FIELDS), *_TYRE_COEFFICIENTS],
                     f"{where}: tyres")
     model = t.get("model")
-    if model not in TYRE_MODELS:
-        hint = suggest(model, TYRE_MODELS) if isinstance(model, str) else f"one of {', '.join(TYRE_MODELS)}"
+    models = tyre_registry.models()
+    if model not in models:
+        hint = suggest(model, models) if isinstance(model, str) else f"one of {', '.join(models)}"
         raise BikeParameterError(f"{where}: tyres.model: got {describe_value(model)}; {hint}")
     tyre_values = {f.attr: _read_entry(t, f.key, f.dimension, f.rule, f"{where}: tyres", sources, f"tyres.{f.key}")
                    for f in _TYRE_FIELDS}
