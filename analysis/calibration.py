@@ -80,25 +80,32 @@ def _mode(model: ReducedBicycle, speed: float, label: str):
 
 
 def residuals(bike: Bike, targets: dict = PAPER_TARGETS) -> np.ndarray:
-    """Smooth misfit of a bike against the linear targets."""
+    """Smooth misfit of a bike against the linear targets. A target missing from `targets` (left out by
+    `analysis.holdout`) adds no residual; a left-out Hopf speed still places the wobble frequency
+    residual at the paper's speed."""
     model = ReducedBicycle(bike)
     out = []
-    v_wo, v_we = targets["H_wobble_m_s"], targets["H_weave_m_s"]
-    for label, v, sign in ((WOBBLE, v_wo, +1), (WEAVE, v_we, -1)):
+    for label, key, sign in ((WOBBLE, "H_wobble_m_s", +1), (WEAVE, "H_weave_m_s", -1)):
+        v = targets.get(key, PAPER_TARGETS[key])
+        with_speed = key in targets
+        with_frequency = label == WOBBLE and "wobble_frequency_hz" in targets
         at = _mode(model, v, label)
         lo = _mode(model, v - _BRACKET_M_S, label)
         hi = _mode(model, v + _BRACKET_M_S, label)
         if at is None or lo is None or hi is None:
-            out += [1e3, 1e3, 1e3]
+            out += [1e3] * (2 * with_speed + with_frequency)
             continue
-        out.append(at.eigenvalue.real / _SCALE["re_1_s"])
-        # unstable above for wobble (sign +1), stable above for weave (sign -1): hinge on the slope
-        slope = sign * (hi.eigenvalue.real - lo.eigenvalue.real) / (2 * _BRACKET_M_S)
-        out.append(max(0.0, 0.2 - slope) / _SCALE["slope"])
-        if label == WOBBLE:
+        if with_speed:
+            out.append(at.eigenvalue.real / _SCALE["re_1_s"])
+            # unstable above for wobble (sign +1), stable above for weave (sign -1): hinge on the slope
+            slope = sign * (hi.eigenvalue.real - lo.eigenvalue.real) / (2 * _BRACKET_M_S)
+            out.append(max(0.0, 0.2 - slope) / _SCALE["slope"])
+        if with_frequency:
             out.append((at.frequency_hz - targets["wobble_frequency_hz"]) / _SCALE["hz_wobble"])
-    weave = _mode(model, 13.5, WEAVE)
-    out.append(1e3 if weave is None else (weave.frequency_hz - targets["weave_frequency_13_5_hz"]) / _SCALE["hz_weave"])
+    if "weave_frequency_13_5_hz" in targets:
+        weave = _mode(model, 13.5, WEAVE)
+        out.append(1e3 if weave is None else
+                   (weave.frequency_hz - targets["weave_frequency_13_5_hz"]) / _SCALE["hz_weave"])
     return np.array(out)
 
 
