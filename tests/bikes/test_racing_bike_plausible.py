@@ -11,8 +11,8 @@ from bikes import load_bike
 
 
 # Bianchi Pista measured by Moore (2012), bicycleparameters app-data PistaBenchmark.txt (bicycle without
-# rider). Copied here so that the test does not need bicycleparameters; test_pista_constants_match_file
-# checks the copy when bicycleparameters is installed.
+# rider). Copied here so that the other tests do not need bicycleparameters; test_pista_constants_match_file
+# checks the copy against the file (bicycleparameters is a test requirement).
 PISTA = {
     "IHxx": 0.0980, "IHyy": 0.0692, "IHzz": 0.0396, "IHxz": -0.0044, "mH": 2.3,
     "IFxx": 0.0553, "IFyy": 0.1062, "IRxx": 0.0552, "IRyy": 0.0764,
@@ -124,12 +124,12 @@ def test_tyre_tables_are_the_papers(bike, targets):
 
 
 def test_pista_constants_match_file():
-    bp = pytest.importorskip("bicycleparameters")
+    # bicycleparameters (with its PistaBenchmark.txt) is a test requirement (setup.cfg): a missing file fails
+    import bicycleparameters as bp
     from bicycleparameters.io import load_parameter_text_file, remove_uncertainties
 
     path = Path(bp.__file__).parent / "app-data" / "bicycles" / "Pista" / "Parameters" / "PistaBenchmark.txt"
-    if not path.exists():
-        pytest.skip("PistaBenchmark.txt not shipped with this bicycleparameters")
+    assert path.is_file(), f"{path}: the reference file is missing from bicycleparameters {bp.__version__}"
     measured = remove_uncertainties(load_parameter_text_file(str(path)))
     for key, value in PISTA.items():
         assert measured[key] == pytest.approx(value, rel=1e-9), key
@@ -137,9 +137,11 @@ def test_pista_constants_match_file():
 
 def test_toml_is_the_build_script_output():
     """The checked-in TOML is what tools/build_racing_bike.py generates (build-time deps only)."""
-    pytest.importorskip("yeadon")
-    pytest.importorskip("bicycleparameters")
+    import importlib
     import importlib.util
+
+    for requirement in ("bicycleparameters", "yeadon"):  # test requirements (setup.cfg): no skip
+        importlib.import_module(requirement)
 
     script = Path(__file__).resolve().parents[2] / "tools" / "build_racing_bike.py"
     spec = importlib.util.spec_from_file_location("build_racing_bike", script)

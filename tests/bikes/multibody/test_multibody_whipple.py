@@ -170,10 +170,7 @@ def test_tyre_mode_close_to_reduced_model_at_small_amplitude(name):
     mechanics and the full multibody mechanics agree at small amplitude (measured: within 2 %)."""
     from bikes.reduced import ReducedBicycle
 
-    try:
-        bike = load_bike(name)
-    except Exception as exc:  # a parameter set of another package may be absent or in flux
-        pytest.skip(f"bike {name!r}: {exc}")
+    bike = load_bike(name)  # both parameter sets are in the repository: a missing one fails
     if bike.rigid:
         bike = bike.with_overrides(k_beta_Nm_rad=K_BETA)
     ini = {"roll_rate_rad_s": 0.005, "steer_rate_rad_s": 0.02}
