@@ -243,3 +243,22 @@ def fit_extra_targets(bike: Bike, sens: Sensitivities, targets: list[str], prior
             "status": int(sol.status), "achieved": {q: achieved.get(q) for q in TOLERANCES},
             "misfit_in_tolerances": {q: None if achieved.get(q) is None else (achieved[q] - paper[q]) / TOLERANCES[q]
                                      for q in TOLERANCES}}
+
+
+def constrained_rate(sens: Sensitivities, quantity: str, keep: list[str]) -> tuple[float, dict]:
+    """First-order rate of change of `quantity` per bound width of parameter move (the calibration's free
+    parameters with a plausible bound, scaled by their widths) along the best direction that leaves the
+    `keep` quantities unchanged: the norm of its gradient projected on the null space of their Jacobian.
+    Returns (rate, {parameter: component of that unit direction})."""
+    from analysis.calibration import PLAUSIBLE_BOUNDS
+
+    params = [p for p in sens.rows if p in PLAUSIBLE_BOUNDS
+              and all(sens.derivative(p, q) is not None for q in [quantity, *keep])]
+    width = np.array([PLAUSIBLE_BOUNDS[p][1] - PLAUSIBLE_BOUNDS[p][0] for p in params])
+    S = np.array([[sens.derivative(p, q) for p in params] for q in keep]) * width
+    g = np.array([sens.derivative(p, quantity) for p in params]) * width
+    _, sv, Vt = np.linalg.svd(S)
+    N = Vt[int((sv > 1e-9 * sv[0]).sum()):].T
+    gp = N @ (N.T @ g)
+    rate = float(np.linalg.norm(gp))
+    return rate, dict(zip(params, map(float, gp / rate))) if rate > 0 else {}
