@@ -50,3 +50,15 @@ def test_the_upper_bearing_on_the_steer_axis_has_no_steer_arm(bike):
     # on the steer axis: no steer arm; the beta arm is minus the distance along the axis from the beta point
     assert j_delta == pytest.approx(0.0, abs=1e-12)
     assert j_beta == pytest.approx(-(upper.z_m + bike.frame_twist.axis_height_m) / math.cos(lam), rel=1e-12)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "measured at most 1.18 g (upper head-tube bearing on the twist body; rear-frame IMU 0.80 g) on the 15 m/s "
+    "wobble cycle of the reduced model against the paper's 5-10 g: the cycle (steer 1.82, beta 0.67 deg, yaw "
+    "0.44 deg) would have to be 4.2-8.5x larger; see docs/calibration.md 'Where the 5-10 g come from'"))
+def test_some_head_tube_point_reads_5_to_10_g_during_wobble(bike):
+    from analysis.sensor_points import read_points, run_model
+
+    reading = read_points(run_model(bike, "reduced", 15.0, 200.0), bike, candidate_points(bike), "reduced", 15.0)
+    assert reading.regime == "wobble"
+    assert 5.0 <= max(reading.points_g.values()) <= 10.0, reading.points_g
