@@ -107,10 +107,3 @@ def sidecar_paths(figure_path) -> tuple[Path, Path]:
     """(json, npz) paths beside a figure path ``F.png``."""
     p = Path(figure_path)
     return p.with_suffix(".json"), p.with_suffix(".npz")
-
-
-def progress(enabled: bool, total: int, desc: str):
-    """A tqdm bar (stderr) or a no-op."""
-    from analysis.continuation._progress import progress_bar
-
-    return progress_bar(enabled, total, desc)

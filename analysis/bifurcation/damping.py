@@ -21,13 +21,14 @@ from typing import List, Optional
 
 import numpy as np
 from scipy.optimize import minimize_scalar
+from tqdm.auto import tqdm
 
 from analysis.continuation import continue_hopf_curve, eigenvalues_along, locate_hopf
 from analysis.continuation.hopf import HopfSystem, _newton_dense, critical_eigenvector
 from analysis.continuation.results import to_jsonable
 
 from ._common import (IC, IK, IV, angle_index_of, as_model, bike_name, check_range, parameter_vector,
-                      progress, save_npz, sidecar_paths, write_json)
+                      save_npz, sidecar_paths, write_json)
 from .two_parameter import TwoParameterDiagram, two_parameter_diagram
 
 __all__ = ["MinimumDamping", "DampingDiagram", "minimum_damping", "damping_diagram"]
@@ -201,7 +202,7 @@ def minimum_damping(model, k_betas=(3500.0, 6000.0), speeds=(5.0, 25.0), *, n: i
         ks = np.linspace(ks[0], ks[1], n)
     angle_index = angle_index_of(model)
     c_min, v_at, status, curves = [], [], [], []
-    bar = progress(progress_bar, len(ks), "minimum c_delta")
+    bar = tqdm(total=len(ks), desc="minimum c_delta", disable=not progress_bar, leave=False)
     prev_c = None
     for k in ks:
         seed, any_unstable = None, False
@@ -255,7 +256,7 @@ def minimum_damping(model, k_betas=(3500.0, 6000.0), speeds=(5.0, 25.0), *, n: i
 
 
 def damping_diagram(model, c_deltas=(0.0, 1.0, 2.0, 3.0), k_betas=(3500.0, 6000.0), speeds=(5.0, 25.0), *,
-                    minimum: bool = True, n_minimum: int = 11, classify: bool = False, k_step: float = 100.0,
+                    minimum: bool = True, n_minimum: int = 11, classify: bool = False,
                     progress_bar: bool = True, **two_parameter_options) -> DampingDiagram:
     """Figure 13: the (v, k_beta) curves for each c_delta; with ``minimum`` also Figure 14.
 
@@ -268,18 +269,18 @@ def damping_diagram(model, c_deltas=(0.0, 1.0, 2.0, 3.0), k_betas=(3500.0, 6000.
     if not cs or any(not math.isfinite(c) or c < 0 for c in cs):
         raise ValueError(f"c-delta values must be finite numbers >= 0 N m s/rad, got {c_deltas!r}")
     diagrams = []
-    bar = progress(progress_bar, len(cs), "c_delta diagrams")
+    bar = tqdm(total=len(cs), desc="c_delta diagrams", disable=not progress_bar, leave=False)
     # The curves are seeded from a reference slice (default: the model's k_beta). Damping can remove
     # the wobble Hopf point from that slice while the curve still crosses the window elsewhere, so
     # a diagram without a wobble curve is redone from the window's ends.
     retries = [] if "k_reference" in two_parameter_options else [float(min(k_betas)), float(max(k_betas))]
     for c in cs:
-        d = two_parameter_diagram(model, speeds, k_betas, c, classify=classify, k_step=k_step,
+        d = two_parameter_diagram(model, speeds, k_betas, c, classify=classify,
                                   progress_bar=False, **two_parameter_options)
         for k_ref in retries:
             if any(h["label"] == "wobble" for h in d.hopf_curves):
                 break
-            d = two_parameter_diagram(model, speeds, k_betas, c, classify=classify, k_step=k_step,
+            d = two_parameter_diagram(model, speeds, k_betas, c, classify=classify,
                                       progress_bar=False, k_reference=k_ref, **two_parameter_options)
         diagrams.append(d)
         bar.update(1)

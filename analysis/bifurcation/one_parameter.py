@@ -29,9 +29,12 @@ __all__ = ["OneParameterDiagram", "HopfInfo", "CycleBranch", "DiagramPoint", "Eq
            "one_parameter_diagram"]
 
 CYCLE_POINT_TYPES = ("LPC", "NS", "PD", "BPC")
+# The paper's regions (section 4, Figure 10), named by the attractors and, where there is none,
+# by whether the unstable modes of straight running oscillate (a complex pair) or not.
 REGION_NAMES = {1: "stable straight running", 2: "wobble (stable wobble cycle)",
-                3: "weave + wobble (torus)", 4: "divergent oscillation (unstable wobble, no attractor)",
-                5: "non-oscillating divergence (no attractor, wobble stable)",
+                3: "weave + wobble (torus)",
+                4: "divergent oscillation (no attractor; an oscillating mode of straight running is unstable)",
+                5: "non-oscillating divergence (no attractor; only real eigenvalues of straight running are unstable)",
                 6: "weave (stable weave cycle)"}
 
 
@@ -156,7 +159,7 @@ class EquilibriumInfo:
     speeds: np.ndarray
     eigenvalues: np.ndarray         # (K, n), by decreasing real part
     unstable_count: np.ndarray      # (K,)
-    segments: list                  # [(v0, v1, stable, n_unstable, unstable mode labels)], exact breakpoints
+    segments: list                  # [(v0, v1, stable, n_unstable, unstable mode labels, oscillating)]
     real_crossings: list            # speeds where a real eigenvalue crosses zero
 
     @property
@@ -170,14 +173,14 @@ class EquilibriumInfo:
         for seg in self.segments:
             if seg[0] <= v <= seg[1]:
                 return seg
-        return (v, v, False, -1, ())
+        return (v, v, False, -1, (), False)
 
     def to_dict(self) -> dict:
         return to_jsonable({"speeds_m_s": self.speeds, "max_real_part": self.max_real,
                             "unstable_count": self.unstable_count,
                             "segments": [{"from_m_s": a, "to_m_s": b, "stable": s, "unstable_eigenvalues": n,
-                                          "unstable_modes": list(lab)}
-                                         for a, b, s, n, lab in self.segments],
+                                          "unstable_modes": list(lab), "oscillating": osc}
+                                         for a, b, s, n, lab, osc in self.segments],
                             "real_crossings_m_s": self.real_crossings,
                             "stable_anywhere": any(seg[2] for seg in self.segments)})
 
@@ -249,7 +252,7 @@ class OneParameterDiagram:
         if torus:
             stable = stable + ["torus"]
         return {"straight": bool(seg[2]), "cycles": cyc, "torus": torus, "stable": stable,
-                "unstable_modes": list(seg[4])}
+                "unstable_modes": list(seg[4]), "oscillating": bool(seg[5])}
 
     def _unstable_towards(self, p: "DiagramPoint", v_other: float) -> bool:
         """Whether the orbit next to NS point ``p``, on the side of ``v_other``, is unstable
@@ -269,8 +272,8 @@ class OneParameterDiagram:
     def region_at(self, v: float) -> tuple:
         """(code, description) of the regime at ``v`` with the paper's region numbers (Figure 10):
         1 stable straight running, 2 wobble, 3 weave + wobble torus, 4 divergent oscillation
-        (no attractor, the wobble mode of straight running unstable), 5 non-oscillating divergence
-        (no attractor, wobble stable: only the slow weave / capsize roots grow), 6 weave;
+        (no attractor, a complex pair of straight running unstable), 5 non-oscillating divergence
+        (no attractor, only real eigenvalues of straight running unstable), 6 weave;
         any other combination gets code 0 and a description of its attractors."""
         at = self.attractors_at(v)
         key = tuple(at["stable"])
@@ -278,7 +281,7 @@ class OneParameterDiagram:
         if key in table:
             return table[key], REGION_NAMES[table[key]]
         if not key:
-            code = 4 if "wobble" in at["unstable_modes"] else 5
+            code = 4 if at["oscillating"] else 5
             return code, REGION_NAMES[code]
         return 0, " + ".join(key)
 
@@ -403,7 +406,8 @@ def _real_crossings(model, scan, p0, index) -> list:
 
 def _segments(model, p0, index, lo, hi, breaks, x0, angle_index) -> list:
     """Stability segments of the equilibrium between located breakpoints, with the labels
-    (`label_mode`) of the unstable modes (one entry per real root or complex pair)."""
+    (`label_mode`) of the unstable modes (one entry per real root or complex pair) and whether
+    one of them oscillates (a complex pair)."""
     from analysis.stability import label_mode
 
     cuts = [lo] + sorted(v for v in breaks if lo < v < hi) + [hi]
@@ -416,7 +420,8 @@ def _segments(model, p0, index, lo, hi, breaks, x0, angle_index) -> list:
         labels = tuple(sorted(label_mode(w[k], V[:, k], angle_index) for k in range(len(w))
                               if w[k].real > 0 and w[k].imag >= 0))
         n_un = int(np.sum(w.real > 0))
-        seg.append((float(a), float(b), n_un == 0, n_un, labels))
+        oscillating = bool(np.any((w.real > 0) & (np.abs(w.imag) > 1e-9 * np.abs(w))))
+        seg.append((float(a), float(b), n_un == 0, n_un, labels, oscillating))
     return seg
 
 

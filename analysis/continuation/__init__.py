@@ -10,7 +10,7 @@ Typical use::
     hopf = locate_hopf(model, x0, p, iv, scan.hopf_brackets()[0])
     branch = continue_cycles(model, hopf, bounds=(5, 25))
     ns = branch.special("NS")[0]
-    curve = trace_cycle_bifurcation_curve(model, ns, ik, np.linspace(4784, 3500, 30))
+    curve = continue_cycle_bifurcation_curve(model, ns, ik, bounds2=(3500, 6000))
     hcurve = continue_hopf_curve(model, hopf, None, None, (iv, ik))
 """
 from .system import System, check_system
@@ -22,7 +22,7 @@ from .hopf import first_lyapunov_coefficient, locate_hopf
 from .hopf_curve import continue_hopf_curve
 from .cycles import continue_cycles, correct_cycle, cycle_from_samples
 from .floquet import floquet_from_monodromy, monodromy_by_shooting
-from .two_parameter import trace_cycle_bifurcation_curve
+from .two_parameter import continue_cycle_bifurcation_curve
 
 __all__ = [
     "System", "check_system", "ContinuationSettings",
@@ -30,5 +30,5 @@ __all__ = [
     "HopfPoint", "MonodromyResult", "SpecialPoint",
     "eigenvalues_along", "solve_equilibrium", "first_lyapunov_coefficient", "locate_hopf",
     "continue_hopf_curve", "continue_cycles", "correct_cycle", "cycle_from_samples",
-    "floquet_from_monodromy", "monodromy_by_shooting", "trace_cycle_bifurcation_curve",
+    "floquet_from_monodromy", "monodromy_by_shooting", "continue_cycle_bifurcation_curve",
 ]

@@ -24,7 +24,7 @@ from .settings import ContinuationSettings
 PERMC_SPEC = "MMD_AT_PLUS_A"
 
 __all__ = ["ArcPoint", "NewtonResult", "PseudoArclength", "solve_bordered", "factorize_bordered",
-           "locate_zero", "LocateResult"]
+           "locate_zero", "LocateResult", "join_directions"]
 
 
 @dataclass
@@ -264,3 +264,27 @@ def locate_zero(evaluate: Callable[[float], tuple], a: float, fa: float, b: floa
         b, fb, pb, tb = c, fc, pc, fc
         c_old = c
     return best
+
+
+def join_directions(parts, ndirs: int):
+    """One curve from ``parts = [(direction, states, specials, stop, end), ...]`` continued
+    from the same start: the -1 part reversed and put first.  Returns
+    ``(states, specials, stops, ends)``; ``branch_index`` of the special points renumbered."""
+    states, specials, stops, ends = [], [], [], []
+    for d, st, spc, stop, end in parts:
+        if ndirs == 2 and d == -1:
+            K = len(st)
+            states.extend(st[::-1])
+            for z in spc:
+                z.branch_index = K - 2 - z.branch_index
+                specials.append(z)
+        else:
+            off = len(states) - 1 if states else 0
+            states.extend(st[1:] if states else st)
+            for z in spc:
+                z.branch_index += off
+                specials.append(z)
+        stops.append(stop)
+        ends.append(end)
+    specials.sort(key=lambda z: z.branch_index)
+    return states, specials, stops, ends

@@ -169,10 +169,11 @@ def adapted_mesh(scheme: CollocationScheme, mesh: np.ndarray, profile: np.ndarra
 
 @dataclass(frozen=True)
 class ArclengthScales:
-    """Scales of the arclength metric for orbits: ``(dp/parameter)^2 +
-    (dT/period)^2 + int |dx/state|^2 dt`` (``state``: scalar or per component)."""
+    """Scales of the arclength metric for orbits: ``sum_i (dp_i/parameter_i)^2 +
+    (dT/period)^2 + int |dx/state|^2 dt`` (``parameter``: scalar or one per free
+    parameter; ``state``: scalar or per component)."""
 
-    parameter: float = 1.0
+    parameter: object = 1.0
     period: float = 1.0
     state: object = None
 
@@ -182,42 +183,51 @@ class ArclengthScales:
             return np.ones(n)
         return 1.0 / np.broadcast_to(np.asarray(self.state, dtype=float), (n,)) ** 2
 
+    def parameter_weights(self, k: int) -> np.ndarray:
+        """Weights ``1/parameter_scale^2`` of ``k`` free parameters."""
+        return 1.0 / np.broadcast_to(np.asarray(self.parameter, dtype=float), (k,)) ** 2
+
     def to_dict(self) -> dict:
         """Plain dict."""
         st = None if self.state is None else np.atleast_1d(self.state).tolist()
-        return {"parameter": self.parameter, "period": self.period, "state": st}
+        par = self.parameter if np.ndim(self.parameter) == 0 else list(np.ravel(self.parameter))
+        return {"parameter": par, "period": self.period, "state": st}
 
 
 class CollocationProblem:
-    """Collocation equations of a periodic orbit with free period and parameter.
+    """Collocation equations of a periodic orbit with free period and parameter(s).
 
-    Unknowns ``u = [X.ravel(), T, p_index]``; ``residual``/``jacobian`` follow
-    the generic problem protocol of :mod:`.arclength`.  The arclength metric
-    is the (scaled) L2 norm of the profile over the period plus the scaled
-    period and parameter changes, see :class:`ArclengthScales`.
+    Unknowns ``u = [X.ravel(), T, p_free...]`` with ``free = (index, *extra_free)``
+    (one free parameter for a branch of orbits, two for a curve of cycle
+    bifurcations); ``residual``/``jacobian`` follow the generic problem protocol
+    of :mod:`.arclength`.  The arclength metric is the (scaled) L2 norm of the
+    profile over the period plus the scaled period and parameter changes, see
+    :class:`ArclengthScales`.
     """
 
     def __init__(self, system, parameters, index: int, mesh, ncol: int = 4,
-                 scales: ArclengthScales | None = None):
+                 scales: ArclengthScales | None = None, extra_free=()):
         """Precompute weights and the sparsity pattern for this mesh."""
         self.system = system
         self.p = np.array(parameters, dtype=float)
         self.index = int(index)
+        self.free = [self.index] + [int(i) for i in extra_free]
         self.mesh = np.array(mesh, dtype=float)
         self.scheme = CollocationScheme.make(ncol)
         self.N, self.m, self.n = len(self.mesh) - 1, self.scheme.m, int(system.n)
         self.h = np.diff(self.mesh)
         N, m, n = self.N, self.m, self.n
+        nf = len(self.free)
         self.nX = (N * m + 1) * n
-        self.size = self.nX + 2
+        self.size = self.nX + 1 + nf
         self.node_idx = _node_index(N, m)
         nw = np.zeros(N * m + 1)
         np.add.at(nw, self.node_idx, self.h[:, None] * self.scheme.node_weights[None, :])
+        self.node_weights = nw
         self.scales = scales if scales is not None else ArclengthScales()
         sw = self.scales.state_weights(n)
-        self.weights = np.concatenate([np.outer(nw, sw).ravel(),
-                                       [1.0 / self.scales.period ** 2,
-                                        1.0 / self.scales.parameter ** 2]])
+        self.weights = np.concatenate([np.outer(nw, sw).ravel(), [1.0 / self.scales.period ** 2],
+                                       self.scales.parameter_weights(nf)])
         # sparsity pattern of the per-interval blocks: (N, m, n, m+1, n)
         j = np.arange(N)[:, None, None, None, None]
         k = np.arange(m)[None, :, None, None, None]
@@ -225,15 +235,18 @@ class CollocationProblem:
         i = np.arange(m + 1)[None, None, None, :, None]
         b = np.arange(n)[None, None, None, None, :]
         shape = (N, m, n, m + 1, n)
-        rows_b = np.broadcast_to((j * m + k) * n + a, shape).ravel()
-        cols_b = np.broadcast_to((j * m + i) * n + b, shape).ravel()
+        self._rows_blk = np.broadcast_to((j * m + k) * n + a, shape).ravel()
+        self._cols_blk = np.broadcast_to((j * m + i) * n + b, shape).ravel()
         nc = N * m * n
+        self.n_coll = nc
         rows_per = np.concatenate([nc + np.arange(n)] * 2)
         cols_per = np.concatenate([np.arange(n), N * m * n + np.arange(n)])
-        self._rows = np.concatenate([rows_b, np.arange(nc), np.arange(nc), rows_per,
-                                     np.full(self.nX, nc + n)])
-        self._cols = np.concatenate([cols_b, np.full(nc, self.nX), np.full(nc, self.nX + 1),
-                                     cols_per, np.arange(self.nX)])
+        self._rows_per, self._cols_per = rows_per, cols_per
+        self._rows = np.concatenate([self._rows_blk] + [np.arange(nc)] * (1 + nf)
+                                    + [rows_per, np.full(self.nX, nc + n)])
+        self._cols = np.concatenate([self._cols_blk]
+                                    + [np.full(nc, self.nX + c) for c in range(1 + nf)]
+                                    + [cols_per, np.arange(self.nX)])
         self._per_vals = np.concatenate([np.ones(n), -np.ones(n)])
         self._eye = np.eye(n)
         self._cache = (None, None)
@@ -242,17 +255,23 @@ class CollocationProblem:
 
     # --- packing ---------------------------------------------------------
     def unpack(self, u: np.ndarray):
-        """``(X, T, p_value)`` from the unknown vector."""
+        """``(X, T, p_value)`` from the unknown vector (``p_value``: the first free parameter)."""
         return u[: self.nX].reshape(-1, self.n), u[self.nX], u[self.nX + 1]
 
-    def pack(self, X: np.ndarray, T: float, pv: float) -> np.ndarray:
-        """Unknown vector from profile, period and parameter value."""
-        return np.concatenate([np.ravel(X), [T, pv]])
+    def pack(self, X: np.ndarray, T: float, pv) -> np.ndarray:
+        """Unknown vector from profile, period and the free parameter value(s)."""
+        return np.concatenate([np.ravel(X), [T], np.atleast_1d(np.asarray(pv, dtype=float))])
 
-    def parameters(self, pv: float) -> np.ndarray:
-        """Full parameter vector with the continuation parameter set to ``pv``."""
+    def parameters(self, pv) -> np.ndarray:
+        """Full parameter vector with the free parameter(s) set to ``pv``."""
         p = self.p.copy()
-        p[self.index] = pv
+        p[self.free[:np.size(pv)]] = pv
+        return p
+
+    def parameters_of(self, u: np.ndarray) -> np.ndarray:
+        """Full parameter vector at the unknown vector ``u``."""
+        p = self.p.copy()
+        p[self.free] = u[self.nX + 1: self.nX + 1 + len(self.free)]
         return p
 
     def node_times(self) -> np.ndarray:
@@ -264,11 +283,11 @@ class CollocationProblem:
         """Collocation-point states (N, m, n), derivatives, f values (cached by identity)."""
         if self._cache[0] is u:
             return self._cache[1]
-        X, T, pv = self.unpack(u)
+        X, T = self.unpack(u)[:2]
         Xb = X[self.node_idx]
         xc = np.einsum("ki,jin->jkn", self.scheme.L, Xb)
         dxc = np.einsum("ki,jin->jkn", self.scheme.D, Xb) / self.h[:, None, None]
-        P = self.parameters(pv)
+        P = self.parameters_of(u)
         xk = xc.reshape(-1, self.n).T
         fc = rhs(self.system, xk, P).T.reshape(self.N, self.m, self.n)
         out = (X, T, P, xk, dxc, fc)
@@ -291,27 +310,45 @@ class CollocationProblem:
         blk = -T * sch.L[None, :, None, :, None] * A[:, :, :, None, :]
         blk += ((sch.D[None, :, None, :, None] / self.h[:, None, None, None, None])
                 * self._eye[None, None, :, None, :])
-        self._bcache = (u, blk)
+        self._bcache = (u, blk, A)
         return blk
+
+    def point_jacobians(self, u: np.ndarray) -> np.ndarray:
+        """``fx`` at the collocation points, shape (N, m, n, n) (cached with the blocks)."""
+        self.blocks(u)
+        return self._bcache[2]
+
+    def at_points(self, V: np.ndarray) -> np.ndarray:
+        """Values (N, m, n) at the collocation points of a nodal profile ``V`` (nodes, n)."""
+        return np.einsum("ki,jin->jkn", self.scheme.L, V[self.node_idx])
+
+    def to_nodes(self, G: np.ndarray) -> np.ndarray:
+        """Transpose of :meth:`at_points`: point values (N, m, n) gathered on the nodes."""
+        out = np.zeros((self.N * self.m + 1, self.n), dtype=G.dtype)
+        np.add.at(out, self.node_idx, np.einsum("ki,jkn->jin", self.scheme.L, G))
+        return out
 
     def _jac_data(self, u: np.ndarray, ref) -> np.ndarray:
         """Nonzero values of the Jacobian in the order of ``_rows``/``_cols``."""
         X, T, P, xk, dxc, fc = self._states(u)
         blk = self.blocks(u)
-        dp = dfdp(self.system, xk, P, self.index).T.ravel()
-        return np.concatenate([blk.ravel(), -fc.ravel(), -T * dp, self._per_vals, ref])
+        dp = [-T * dfdp(self.system, xk, P, i).T.ravel() for i in self.free]
+        return np.concatenate([blk.ravel(), -fc.ravel()] + dp + [self._per_vals, ref])
 
     def jacobian(self, u: np.ndarray, ref):
         """Sparse Jacobian ``(size-1, size)`` of :meth:`residual`."""
         return sp.csr_matrix((self._jac_data(u, ref), (self._rows, self._cols)),
-                             shape=(self.size - 1, self.size))
+                             shape=(self.nX + 1, self.size))
 
     def augmented(self, u: np.ndarray, ref, row: np.ndarray):
         """Square CSC matrix ``[jacobian; row]`` assembled on a cached pattern.
 
         The COO -> CSC permutation is computed once per mesh, so each Newton
         step only gathers the new values (no sparse-format conversions).
+        One free parameter only (the matrix is square then).
         """
+        if len(self.free) != 1:
+            raise ValueError("augmented() needs exactly one free parameter")
         if self._pattern is None:
             M = self.size
             rows = np.concatenate([self._rows, np.full(M, M - 1)])
@@ -356,5 +393,4 @@ class CollocationProblem:
 
     def rhs_at_start(self, u: np.ndarray) -> np.ndarray:
         """``f(x(0), p)``: the eigenvector of the trivial multiplier."""
-        X, T, pv = self.unpack(u)
-        return rhs(self.system, X[0], self.parameters(pv))
+        return rhs(self.system, self.unpack(u)[0][0], self.parameters_of(u))

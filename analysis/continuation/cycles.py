@@ -5,7 +5,8 @@ from typing import List, Optional, Sequence, Union
 
 import numpy as np
 
-from ._progress import progress_bar
+from tqdm.auto import tqdm
+
 from .arclength import PseudoArclength
 from .collocation import ArclengthScales, CollocationProblem, adapted_mesh, remesh_profile
 from .cycle_bifurcations import (CYCLE_EVENTS, CycleState, analyse_cycle, detect_events,
@@ -153,7 +154,7 @@ def continue_cycles(system, start: Union[HopfPoint, Cycle, SpecialPoint], *,
     meshes: List[np.ndarray] = []
     specials: List[SpecialPoint] = []
     stop = ""
-    bar = progress_bar(progress, s.max_steps, "cycles")
+    bar = tqdm(total=s.max_steps, desc="cycles", disable=not progress, leave=False)
 
     def accept(st):
         """Store an accepted orbit."""

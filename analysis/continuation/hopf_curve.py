@@ -10,7 +10,13 @@ eigenvector phase referred to the previous point.  Along the curve:
   bialternate-product test); located on the real part of the non-critical
   complex eigenvalue closest to the axis;
 * ZH (zero-Hopf): a real eigenvalue through zero;
-* GH (generalised Hopf / Bautin): the first Lyapunov coefficient changes sign.
+* GH (generalised Hopf / Bautin): the first Lyapunov coefficient changes sign;
+* BT (Bogdanov-Takens): the Hopf frequency omega goes through zero (the curve
+  would turn into its mirror image omega -> -omega there, so it ends).
+
+HH and BT points carry their normal-form coefficients
+(:mod:`.equilibrium_normal_forms`).  A curve that leaves the parameter box ends
+on its edge (the crossing is located, type 'EP' in ``HopfCurve.ends``).
 """
 from __future__ import annotations
 
@@ -18,18 +24,19 @@ from dataclasses import dataclass
 from typing import List, Optional, Sequence, Union
 
 import numpy as np
+from tqdm.auto import tqdm
 
-from ._progress import progress_bar
-from .arclength import ArcPoint, PseudoArclength, locate_zero
+from .arclength import ArcPoint, PseudoArclength, join_directions, locate_zero
+from .equilibrium_normal_forms import bogdanov_takens_coefficients, double_hopf_coefficients
 from .equilibria import sorted_eigenvalues
 from .hopf import HopfSystem, _newton_dense, critical_eigenvector, first_lyapunov_coefficient
-from .results import HopfCurve, HopfPoint, SpecialPoint
+from .results import STOP_BOUNDS, STOP_CODIM2, HopfCurve, HopfPoint, SpecialPoint
 from .settings import ContinuationSettings, make_settings
 from .system import jac_x
 
 __all__ = ["continue_hopf_curve", "HOPF_CURVE_EVENTS"]
 
-HOPF_CURVE_EVENTS = ("HH", "ZH", "GH")
+HOPF_CURVE_EVENTS = ("HH", "ZH", "GH", "BT")
 
 
 class _HopfCurveProblem:
@@ -75,12 +82,13 @@ class _HopfState:
     tau_hh: float
     tau_zh: float
     omega2: float
+    omega_signed: float
 
 
 def _analyse(system, prob: _HopfCurveProblem, arc: ArcPoint) -> _HopfState:
     """Eigenvalues, non-critical test quantities and l1 at a Hopf-curve point."""
-    x, v, w, p = prob.hs.unpack(arc.u)
-    w = abs(w)
+    x, v, w_signed, p = prob.hs.unpack(arc.u)
+    w = abs(w_signed)
     A = jac_x(system, x, p)
     ev = sorted_eigenvalues(A)
     keep = np.ones(len(ev), bool)
@@ -95,12 +103,12 @@ def _analyse(system, prob: _HopfCurveProblem, arc: ArcPoint) -> _HopfState:
     tau_zh = float(real[np.argmin(np.abs(real))]) if real.size else np.nan
     l1 = first_lyapunov_coefficient(system, x, p, w)
     return _HopfState(arc, x.copy(), w, p.copy(), ev, l1, int(np.sum(rest.real > 0)),
-                      float(np.prod(np.sign(real))), tau_hh, tau_zh, om2)
+                      float(np.prod(np.sign(real))), tau_hh, tau_zh, om2, float(w_signed))
 
 
 def _test(kind: str, st: _HopfState) -> float:
     """Scalar test function of an event type."""
-    return {"HH": st.tau_hh, "ZH": st.tau_zh, "GH": st.l1}[kind]
+    return {"HH": st.tau_hh, "ZH": st.tau_zh, "GH": st.l1, "BT": st.omega_signed}[kind]
 
 
 def _detect(A: _HopfState, B: _HopfState, kinds) -> List[str]:
@@ -113,6 +121,8 @@ def _detect(A: _HopfState, B: _HopfState, kinds) -> List[str]:
         ev.append("HH")
     if np.sign(A.l1) != np.sign(B.l1) and "GH" in kinds:
         ev.append("GH")
+    if np.sign(A.omega_signed) != np.sign(B.omega_signed) and "BT" in kinds:
+        ev.append("BT")
     return ev
 
 
@@ -123,59 +133,123 @@ def _special(kind, st: _HopfState, indices, k, located, test, extra=None) -> Spe
     if kind == "HH":
         info["omega2"] = st.omega2
     info.update(extra or {})
-    return SpecialPoint(kind, float(st.p[indices[0]]), st.p.copy(), 2 * np.pi / st.omega,
+    return SpecialPoint(kind, float(st.p[indices[0]]), st.p.copy(),
+                        2 * np.pi / st.omega if st.omega > 0 else np.inf,
                         st.eigenvalues.copy(), st.x.copy(), int(k), None, bool(located),
                         float(test), info, st.arc.tangent.copy())
 
 
-def _locate(system, drv, prob, A: _HopfState, B: _HopfState, kind, indices, k):
-    """Illinois location of ``kind`` between ``A`` and ``B`` along the curve."""
-    fa, fb = _test(kind, A), _test(kind, B)
-    if not (np.isfinite(fa) and np.isfinite(fb)) or np.sign(fa) == np.sign(fb):
-        return _special(kind, B, indices, k, False, fb, {"reason": "no sign change"})
+def _coefficients(system, kind, st: _HopfState) -> dict:
+    """Normal-form coefficients that apply at a codim-2 point of a Hopf curve."""
+    try:
+        if kind == "HH":
+            return {"normal_form": double_hopf_coefficients(system, st.x, st.p, st.omega, st.omega2)}
+        if kind == "BT":
+            return {"normal_form": bogdanov_takens_coefficients(system, st.x, st.p)}
+    except np.linalg.LinAlgError:
+        return {}
+    return {}
 
+
+def _evaluator(system, drv, prob, A: _HopfState, fn):
+    """``sigma -> (fn(state), state)`` along the arc from ``A``."""
     def evaluate(sigma):
-        """Test value at arclength ``sigma`` from ``A``."""
         arc = drv.point_at(A.arc, sigma)
         if arc is None:
             return np.nan, None
         st = _analyse(system, prob, arc)
-        return _test(kind, st), st
+        return fn(st), st
+    return evaluate
 
+
+def _locate(system, drv, prob, A: _HopfState, B: _HopfState, kind, indices, k):
+    """Illinois location of ``kind`` between ``A`` and ``B``: (SpecialPoint, state)."""
+    fa, fb = _test(kind, A), _test(kind, B)
+    if not (np.isfinite(fa) and np.isfinite(fb)) or np.sign(fa) == np.sign(fb):
+        return _special(kind, B, indices, k, False, fb, {"reason": "no sign change"}), B
     s = drv.settings
-    res = locate_zero(evaluate, 0.0, fa, B.arc.s - A.arc.s, fb, s.locate_tol,
-                      s.locate_max_iter, payload_b=B)
+    res = locate_zero(_evaluator(system, drv, prob, A, lambda st: _test(kind, st)), 0.0, fa,
+                      B.arc.s - A.arc.s, fb, s.locate_tol, s.locate_max_iter, payload_b=B)
     st = res.payload if res.payload is not None else B
-    return _special(kind, st, indices, k, res.converged, res.value,
-                    {"sigma": res.sigma, "iterations": res.iterations,
-                     "bracket": res.bracket})
+    extra = {"sigma": res.sigma, "iterations": res.iterations, "bracket": res.bracket}
+    extra.update(_coefficients(system, kind, st))
+    return _special(kind, st, indices, k, res.converged, res.value, extra), st
+
+
+def _edge(system, drv, prob, A: _HopfState, B: _HopfState, bounds, idx) -> _HopfState:
+    """The point where the curve between ``A`` (inside) and ``B`` (outside) crosses the box edge."""
+    best = None
+    for c in range(2):
+        for edge in bounds[c]:
+            fa, fb = A.p[idx[c]] - edge, B.p[idx[c]] - edge
+            if np.isfinite(edge) and np.sign(fa) != np.sign(fb) and (best is None or fa / (fa - fb) < best[0]):
+                best = (fa / (fa - fb), c, edge)
+    if best is None:
+        return B
+    _, c, edge = best
+    res = locate_zero(_evaluator(system, drv, prob, A, lambda st: st.p[idx[c]] - edge), 0.0,
+                      A.p[idx[c]] - edge, B.arc.s - A.arc.s, B.p[idx[c]] - edge, 1e-9,
+                      drv.settings.locate_max_iter, payload_b=B)
+    return res.payload if res.payload is not None else B
+
+
+def _inside(bounds, p, idx) -> bool:
+    """Whether both free parameters lie in the box."""
+    return all(bounds[c][0] <= p[idx[c]] <= bounds[c][1] for c in (0, 1))
 
 
 def _one_direction(system, prob, y0, t_prev, bounds, kinds, s, bar):
-    """Continue from ``y0`` with initial orientation ``t_prev``; states and special points."""
+    """Continue from ``y0`` with initial orientation ``t_prev``; states, special points,
+    stop reason and end point."""
     drv = PseudoArclength(prob, s)
     first = drv.make_point(y0, t_prev, 0.0, 0)
     states = [_analyse(system, prob, first)]
     specials: List[SpecialPoint] = []
     idx = prob.hs.free
-    stop = ""
+    stop, end = "", None
     gen = drv.run(first)
     for arc in gen:
         st = _analyse(system, prob, arc)
         A = states[-1]
         for kind in _detect(A, st, kinds):
-            sp_ = _locate(system, drv, prob, A, st, kind, idx, len(states) - 1)
-            if all(bounds[c][0] <= sp_.parameters[idx[c]] <= bounds[c][1] for c in (0, 1)):
-                specials.append(sp_)
-        if not all(bounds[c][0] <= st.p[idx[c]] <= bounds[c][1] for c in (0, 1)):
-            stop = "parameters left bounds"
+            sp_, at = _locate(system, drv, prob, A, st, kind, idx, len(states) - 1)
+            if not _inside(bounds, sp_.parameters, idx):
+                continue
+            if kind == "BT" and sp_.located:
+                states.append(at)
+                stop, end = STOP_CODIM2, sp_        # the Hopf curve ends at the BT point
+                break
+            specials.append(sp_)
+        if stop:
+            break
+        if not _inside(bounds, st.p, idx):
+            states.append(_edge(system, drv, prob, A, st, bounds, idx))
+            stop = STOP_BOUNDS
+            end = _special("EP", states[-1], idx, len(states) - 1, True, 0.0,
+                           {"what": "edge of the parameter box"})
             break
         states.append(st)
         bar.update(1)
     else:
         stop = drv.stop_reason
+        if len(states) > 1 and states[-1].omega < 0.05 * states[0].omega:
+            stop, end = STOP_CODIM2, _bt_by_extrapolation(system, states[-2:], idx, len(states) - 1)
     gen.close()
-    return states, specials, stop
+    return states, specials, stop, end
+
+
+def _bt_by_extrapolation(system, pair, idx, k) -> SpecialPoint:
+    """BT end where the continuation stalled with omega -> 0 (the parameters move like omega^2
+    there): x and p extrapolated linearly in omega^2 to omega = 0."""
+    A, B = pair
+    w = A.omega ** 2 / (A.omega ** 2 - B.omega ** 2)
+    x = A.x + w * (B.x - A.x)
+    p = A.p + w * (B.p - A.p)
+    st = _HopfState(B.arc, x, 0.0, p, sorted_eigenvalues(jac_x(system, x, p)), B.l1, B.unstable,
+                    B.sign_real, B.tau_hh, B.tau_zh, B.omega2, 0.0)
+    extra = {"method": "extrapolated to omega = 0 in omega^2", "omega_last": B.omega}
+    extra.update(_coefficients(system, "BT", st))
+    return _special("BT", st, idx, k, True, 0.0, extra)
 
 
 def continue_hopf_curve(system, x_eq: Union[np.ndarray, HopfPoint], omega: Optional[float],
@@ -199,7 +273,7 @@ def continue_hopf_curve(system, x_eq: Union[np.ndarray, HopfPoint], omega: Optio
         ``p[i1]`` where the curve is nearly horizontal) or 'both'.
     scales : parameter scales in the arclength metric (steps are measured
         in ``dp/scale`` plus the equilibrium change).
-    detect : subset of ('HH', 'ZH', 'GH').
+    detect : subset of ('HH', 'ZH', 'GH', 'BT').
     settings, overrides : :class:`ContinuationSettings` and field overrides.
 
     Returns
@@ -235,28 +309,13 @@ def continue_hopf_curve(system, x_eq: Union[np.ndarray, HopfPoint], omega: Optio
     t = t * np.sign(t[comp])
     bounds = (tuple(bounds1), tuple(bounds2))
     dirs = [-1, 1] if direction == "both" else [int(np.sign(direction))]
-    bar = progress_bar(progress, s.max_steps * len(dirs), "hopf curve")
+    bar = tqdm(total=s.max_steps * len(dirs), desc="hopf curve", disable=not progress, leave=False)
     parts = []
     for d in dirs:
         parts.append((d,) + _one_direction(system, prob, y0, d * t, bounds, detect, s, bar))
     bar.close()
-    states, specials, stops = [], [], []
-    for d, st, spc, stop in parts:
-        if len(dirs) == 2 and d == -1:
-            K = len(st)
-            states.extend(st[::-1])
-            for sp_ in spc:
-                sp_.branch_index = K - 2 - sp_.branch_index
-                specials.append(sp_)
-        else:
-            off = len(states) - 1 if states else 0
-            states.extend(st[1:] if states else st)
-            for sp_ in spc:
-                sp_.branch_index += off
-                specials.append(sp_)
-        stops.append(stop)
-    specials.sort(key=lambda z: z.branch_index)
+    states, specials, stops, ends = join_directions(parts, len(dirs))
     return HopfCurve((i1, i2), np.array([z.p for z in states]), np.array([z.x for z in states]),
                      np.array([z.omega for z in states]),
                      np.array([z.eigenvalues for z in states]),
-                     np.array([z.l1 for z in states]), specials, "; ".join(stops))
+                     np.array([z.l1 for z in states]), specials, "; ".join(stops), ends)

@@ -9,8 +9,17 @@ import numpy as np
 
 from .collocation import CollocationScheme, evaluate_profile, profile_extrema
 
-__all__ = ["Equilibrium", "EigenvalueScan", "HopfPoint", "HopfCurve", "Cycle",
+__all__ = ["STOP_BOUNDS", "STOP_EQUILIBRIUM", "STOP_CODIM2", "STOP_REASONS", "Equilibrium", "EigenvalueScan", "HopfPoint", "HopfCurve", "Cycle",
            "SpecialPoint", "Branch", "BifurcationCurve", "MonodromyResult", "to_jsonable"]
+
+
+# Why a branch or curve ended (``stop_reason``): the engine's whole vocabulary.
+STOP_BOUNDS = "parameters left bounds"
+STOP_EQUILIBRIUM = "branch returned to an equilibrium (Hopf point)"
+STOP_CODIM2 = "codim-2 point reached"
+STOP_REASONS = ("parameter left bounds", STOP_BOUNDS, STOP_EQUILIBRIUM, STOP_CODIM2,
+                "period above period_max", "amplitude below amplitude_min", "step size below h_min",
+                "max_steps reached")
 
 
 def to_jsonable(value: Any) -> Any:
@@ -224,6 +233,7 @@ class HopfCurve:
     lyapunov: np.ndarray        # (K,)
     special_points: List[SpecialPoint]
     stop_reason: str = ""
+    ends: list = field(default_factory=list)   # per direction: 'EP' / 'BT' SpecialPoint or None
 
     @property
     def p1(self) -> np.ndarray:
@@ -249,7 +259,7 @@ class HopfCurve:
         _save_npz(path, {"parameters": self.parameters, "x": self.x, "omega": self.omega,
                          "eigenvalues": self.eigenvalues, "lyapunov": self.lyapunov},
                   {"indices": self.indices, "stop_reason": self.stop_reason,
-                   "special_points": self.special_points})
+                   "special_points": self.special_points, "ends": self.ends})
 
 
 @dataclass
@@ -318,10 +328,20 @@ class Branch:
 
 @dataclass
 class BifurcationCurve:
-    """A curve of cycle bifurcations (LPC, NS or PD) in two parameters.
+    """A curve of cycle bifurcations (LPC or NS) in two parameters.
 
-    ``parameter`` holds the located values of the continuation parameter
-    ``index`` for the values ``second`` of parameter ``second_index``.
+    ``parameter`` holds the values of the continuation parameter ``index`` and
+    ``second`` those of parameter ``second_index`` along the curve; ``points``
+    one SpecialPoint (orbit and tangent) per curve point; ``special_points`` the
+    codim-2 points found on it; ``ends`` one SpecialPoint per end ('EP' at the
+    edge of the box, 'HH' / 'GH' where the orbit shrinks to the equilibrium,
+    'R1' / 'R2' at a strong resonance, None where the continuation gave up);
+    ``angle`` the NS angle theta (rad) of the multipliers ``e^{+-i theta}``;
+    ``normal_form`` the fold coefficient ``b_w`` (LPC, critical eigenfunction of unit
+    L2 norm, see :func:`.cycle_normal_forms.fold_coefficient`) or ``Re d`` (NS);
+    ``unit_circle_error`` the distance of the critical multiplier(s) to their
+    defining value (1 for LPC, the unit circle for NS) from the monodromy matrix;
+    ``coefficients`` per point: ``b``, ``b_w``, ``kappa`` (LPC) or ``d`` (NS).
     """
 
     type: str
@@ -334,13 +354,19 @@ class BifurcationCurve:
     amplitude: np.ndarray
     points: List[SpecialPoint]
     stop_reason: str = ""
+    special_points: List[SpecialPoint] = field(default_factory=list)
+    ends: list = field(default_factory=list)
+    angle: Optional[np.ndarray] = None
+    normal_form: Optional[np.ndarray] = None
+    unit_circle_error: Optional[np.ndarray] = None
+    coefficients: list = field(default_factory=list)
 
     def __len__(self) -> int:
-        """Number of located points."""
+        """Number of curve points."""
         return len(self.parameter)
 
     def to_dict(self) -> dict:
-        """JSON-friendly dict (located orbits left out)."""
+        """JSON-friendly dict (the orbits of the curve points left out)."""
         d = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "points"}
         return to_jsonable(d)
 
@@ -348,9 +374,12 @@ class BifurcationCurve:
         """Save the curve arrays to ``path``."""
         _save_npz(path, {"parameter": self.parameter, "second": self.second,
                          "period": self.period, "multipliers": self.multipliers,
-                         "amplitude": self.amplitude},
+                         "amplitude": self.amplitude, "angle": self.angle,
+                         "normal_form": self.normal_form,
+                         "unit_circle_error": self.unit_circle_error},
                   {"type": self.type, "index": self.index, "second_index": self.second_index,
-                   "stop_reason": self.stop_reason})
+                   "stop_reason": self.stop_reason, "special_points": self.special_points,
+                   "ends": self.ends})
 
 
 @dataclass

@@ -53,7 +53,7 @@ def test_supercritical_cycles_start_on_the_unstable_side(dev_diagram):
 
 
 def test_equilibrium_stability_matches_eigenvalues(dev_model, dev_diagram):
-    for a, b, stable, n_un, _ in dev_diagram.equilibrium.segments:
+    for a, b, stable, n_un, _, _ in dev_diagram.equilibrium.segments:
         for v in np.linspace(a, b, 5)[1:-1]:
             ev = dev_model.eigenvalues(v)
             assert (np.max(ev.real) < 0) == stable

@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 
 from analysis.bifurcation import two_parameter_diagram
-from analysis.bifurcation.two_parameter import _on_polyline
+from analysis.bifurcation.curves2d import on_polyline
 
 
 @pytest.fixture(scope="module")
 def small(dev_model):
-    return two_parameter_diagram(dev_model, (8.0, 22.0), (4400.0, 5200.0), n_slices=2, n_speeds=141,
-                                 k_step=400.0, slice_options={"ntst": 30}, reference_options={"ntst": 40},
+    return two_parameter_diagram(dev_model, (8.0, 22.0), (4400.0, 5200.0), n_slices=3, n_speeds=141,
+                                 slice_options={"ntst": 30}, reference_options={"ntst": 40},
                                  progress_bar=False)
 
 
@@ -23,7 +23,7 @@ def test_curves_and_hh(small):
     # the HH lies on both Hopf curves, and its two frequencies are weave's and wobble's
     for name in ("H_we", "H_wo"):
         c = small.curve(name)
-        assert _on_polyline(hh["speed_m_s"], hh["k_beta"], c["speed_m_s"], c["k_beta"], tol=2e-3)
+        assert on_polyline(hh["speed_m_s"], hh["k_beta"], c["speed_m_s"], c["k_beta"], tol=2e-3)
     f = hh["frequencies_hz"]
     assert f[0] < 3.0 < f[1]
     types = {(c["type"], c["branch"]) for c in small.cycle_curves}

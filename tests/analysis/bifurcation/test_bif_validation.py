@@ -56,18 +56,21 @@ def test_hopf_curve_passes_through_the_hopf_speed(dev_model, dev_diagram):
 
 
 def test_ns_curve_passes_through_the_ns_speed(dev_model, dev_diagram):
-    from analysis.continuation import trace_cycle_bifurcation_curve
+    from analysis.continuation import continue_cycle_bifurcation_curve
 
     ns = dev_diagram.point("NS_wo")
     k0 = ns.special.parameters[1]
-    bc = trace_cycle_bifurcation_curve(dev_model, ns.special, 1, [k0, k0 - 50.0, k0 - 100.0])
-    assert bc.stop_reason == "all values done"
-    assert abs(bc.parameter[0] - ns.speed_m_s) < 1e-12
-    # each member is a genuine NS: a complex multiplier pair on the unit circle
+    bc = continue_cycle_bifurcation_curve(dev_model, ns.special, 1, bounds1=(5.0, 25.0),
+                                          bounds2=(k0 - 100.0, k0 + 1e3), parameter_scales=(1.0, 1000.0),
+                                          direction=-1, h_max=0.2)
+    assert bc.ends[-1].type == "EP" and bc.second[-1] == pytest.approx(k0 - 100.0, abs=1e-6)
+    assert abs(bc.parameter[0] - ns.speed_m_s) < 1e-9
+    # each point is a genuine NS: a complex multiplier pair on the unit circle
+    assert np.max(bc.unit_circle_error) < 1e-6
     for mu in bc.multipliers[1:]:
         c = mu[1:][np.abs(mu[1:].imag) > 1e-6]
         assert np.min(np.abs(np.abs(c) - 1.0)) < 1e-6
-    # independent: a fresh one-parameter diagram at k0 - 100 finds the NS where the curve says
+    # independent: a fresh one-parameter diagram at k0 - 100 finds the NS where the curve ends
     from analysis.bifurcation import one_parameter_diagram
 
     d = one_parameter_diagram(dev_model, (5.0, 25.0), k_beta=k0 - 100.0, ntst=40, progress=False)

@@ -165,3 +165,48 @@ def pitchfork_of_cycles():
     r2 = X**2 + Y**2
     return sympy_system([mu * X - w * Y - X * r2, w * X + mu * Y - Y * r2,
                          (mu - m0) * Z - Z**3], [X, Y, Z], [mu, m0, w], "pitchfork")
+
+
+def bautin_twisted():
+    """r' = r(mu + c r^2 - r^4), theta' = w + e r^2 (period depends on the amplitude, so the
+    fold of cycles at mu = -c^2/4, r^2 = c/2 is a generic LPC); p = [mu, c, w, e]."""
+    mu, c, w, e = sym.symbols("mu c w e")
+    r2 = X**2 + Y**2
+    g = mu + c * r2 - r2**2
+    om = w + e * r2
+    return sympy_system([g * X - om * Y, om * X + g * Y], [X, Y], [mu, c, w, e], "bautin_twisted")
+
+
+def torus_test():
+    """two_oscillators with a second frequency w2 + s mu1 and a cubic r2 coefficient mu1 - c0:
+    r1' = r1(mu1 - r1^2), r2' = r2(mu2 + a r1^2 + (mu1 - c0) r2^2 - r2^4), th1' = w1,
+    th2' = w2 + s mu1.  The r2 = 0 cycle (period 2 pi/w1) has NS at mu2 + a mu1 = 0 with
+    angle theta = 2 pi (w2 + s mu1)/w1 and Re d = 2 (mu1 - c0)/T; p = [mu1, mu2, a, w1, w2, s, c0]."""
+    mu1, mu2, a, w1, w2, s, c0 = sym.symbols("mu1 mu2 a w1 w2 s c0")
+    r1 = X**2 + Y**2
+    r2 = U**2 + V**2
+    g1 = mu1 - r1
+    g2 = mu2 + a * r1 + (mu1 - c0) * r2 - r2**2
+    om2 = w2 + s * mu1
+    return sympy_system([g1 * X - w1 * Y, w1 * X + g1 * Y, g2 * U - om2 * V, om2 * U + g2 * V],
+                        [X, Y, U, V], [mu1, mu2, a, w1, w2, s, c0], "torus_test")
+
+
+def double_hopf_coupled():
+    """Two Hopf normal forms with amplitude coupling: r1' = r1(p1 - r1^2 + c12 r2^2),
+    r2' = r2(p2 - p1 + c21 r1^2 - r2^2); HH at p1 = p2 = 0.  With unit eigenvectors
+    (r_k = sqrt(2)|z_k|): p11 = p22 = -2, p12 = 2 c12, p21 = 2 c21.  p = [p1, p2, w1, w2, c12, c21]."""
+    p1, p2, w1, w2, c12, c21 = sym.symbols("p1 p2 w1 w2 c12 c21")
+    r1 = X**2 + Y**2
+    r2 = U**2 + V**2
+    g1 = p1 - r1 + c12 * r2
+    g2 = p2 - p1 + c21 * r1 - r2
+    return sympy_system([g1 * X - w1 * Y, w1 * X + g1 * Y, g2 * U - w2 * V, w2 * U + g2 * V],
+                        [X, Y, U, V], [p1, p2, w1, w2, c12, c21], "double_hopf_coupled")
+
+
+def bogdanov_takens():
+    """x' = y, y' = b1 + b2 x + a x^2 + b x y (the normal form itself): Hopf curve b1 = 0,
+    b2 < 0 (omega = sqrt(-b2)) ending at BT (0, 0) with coefficients a, b.  p = [b1, b2, a, b]."""
+    b1, b2, a, b = sym.symbols("b1 b2 a b")
+    return sympy_system([Y, b1 + b2 * X + a * X**2 + b * X * Y], [X, Y], [b1, b2, a, b], "bt")
