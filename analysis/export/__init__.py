@@ -20,12 +20,14 @@ __all__ = ["FORMATS", "export_model", "model_to_dict", "write_json", "rebuild", 
            "safe_name"]
 
 
-def export_model(model, fmt: str, out_dir, name: str | None = None, speeds=(5.0, 25.0)) -> list[Path]:
-    """Write ``model`` in format ``fmt`` ('json' or 'auto07p') into ``out_dir``; returns the paths."""
+def export_model(model, fmt: str, out_dir, name: str | None = None, speeds=(5.0, 25.0),
+                 k_betas=None) -> list[Path]:
+    """Write ``model`` in format ``fmt`` ('json' or 'auto07p') into ``out_dir``; returns the paths.
+    ``k_betas`` (N m/rad, AUTO only): also continue the HB / LP / TR points in (v, k_beta)."""
     if fmt not in FORMATS:
         raise ValueError(f"--format must be one of {', '.join(FORMATS)}, got {fmt!r}")
     name = name or safe_name(model.bike.name)
     out = Path(out_dir)
     if fmt == "json":
         return [write_json(model, out / f"{name}.json")]
-    return write_auto07p(model, out, name, speeds=speeds)
+    return write_auto07p(model, out, name, speeds=speeds, k_betas=k_betas)

@@ -11,8 +11,12 @@ Written files (``<name>`` from the bike name, e.g. ``racing_hands_on``):
 * ``c.<name>.eq``: equilibrium run in v (IPS = 1, ICP = [1]) detecting HB.
 * ``c.<name>.po``: periodic orbits from a Hopf point (IPS = 2, ICP = [1, 11],
   ISP = 2: LP, TR (= Neimark-Sacker), PD, BP with Floquet multipliers).
+* with a k_beta box: ``c.<name>.hb2``, ``c.<name>.lp2``, ``c.<name>.tr2``: the
+  HB, LP and TR points continued in (v, k_beta) (ISW = 2), both ways, inside the box.
 * ``<name>.auto``: a script for AUTO's command line (``auto-07p <name>.auto``)
-  running both, every HB in turn, and printing the special points as JSON.
+  running all of them, every HB (LP, TR) in turn, and printing the special points and
+  curves as one JSON line.  Solution values are read by the parameter names the
+  constants set (``sol['v']``, ``sol['period']``).
 """
 from __future__ import annotations
 
@@ -22,7 +26,8 @@ import numpy as np
 
 from .model_json import safe_name
 
-__all__ = ["c_source", "constants_equilibrium", "constants_cycles", "run_script", "write_auto07p"]
+__all__ = ["c_source", "constants_equilibrium", "constants_cycles", "constants_two_parameter", "run_script",
+           "write_auto07p"]
 
 _INNER_C = {0: "{u}", 1: "tanh({u})", 2: "atan({u})"}
 
@@ -219,15 +224,22 @@ def _names(model) -> tuple[str, str]:
     return unames, parnames
 
 
-def constants_equilibrium(model, name: str, speeds=(5.0, 25.0)) -> str:
-    """``c.<name>.eq``: straight running continued in v from ``speeds[0]``, HB detection."""
+def _constants(model, name: str, comment: str, lines: str) -> str:
+    """A constants file: the comment, the names and the run-specific lines."""
     unames, parnames = _names(model)
-    lo, hi = float(speeds[0]), float(speeds[1])
-    return f"""# AUTO-07p constants: straight running (u = 0) continued in v = PAR(1), Hopf detection.
+    return f"""# AUTO-07p constants: {comment}
 e = '{name}'
 unames = {unames}
 parnames = {parnames}
-NDIM = {model.n}, IPS = 1, IRS = 0, ILP = 0
+NDIM = {model.n}, {lines}
+"""
+
+
+def constants_equilibrium(model, name: str, speeds=(5.0, 25.0)) -> str:
+    """``c.<name>.eq``: straight running continued in v from ``speeds[0]``, HB detection."""
+    lo, hi = float(speeds[0]), float(speeds[1])
+    return _constants(model, name, "straight running (u = 0) continued in v = PAR(1), Hopf detection.",
+                      f"""IPS = 1, IRS = 0, ILP = 0
 ICP = [1]
 NTST = 80, NCOL = 4, IAD = 3, ISP = 1, ISW = 1, IPLT = 0, NBC = 0, NINT = 0
 NMX = 2000, NPR = 10000, MXBF = 0, IID = 2, ITMX = 8, ITNW = 7, NWTN = 3, JAC = 1
@@ -235,22 +247,17 @@ EPSL = 1e-10, EPSU = 1e-10, EPSS = 1e-08
 DS = 0.01, DSMIN = 1e-05, DSMAX = 0.1, IADS = 1
 NPAR = 11
 THL = {{}}, THU = {{}}
-UZSTOP = {{1: [{lo!r}, {hi!r}]}}
-"""
+UZSTOP = {{1: [{lo!r}, {hi!r}]}}""")
 
 
 def constants_cycles(model, name: str, speeds=(5.0, 25.0), ntst: int = 80, ncol: int = 4,
                      nmx: int = 400, period_max: float = 20.0) -> str:
-    """``c.<name>.po``: periodic orbits from a Hopf point (restart label set by the caller/script)."""
-    unames, parnames = _names(model)
+    """``c.<name>.po``: periodic orbits from a Hopf point (restart label set by the script)."""
     lo, hi = float(speeds[0]), float(speeds[1])
-    return f"""# AUTO-07p constants: periodic orbits from a Hopf point, continued in v = PAR(1) with the
+    return _constants(model, name, """periodic orbits from a Hopf point, continued in v = PAR(1) with the
 # period PAR(11) free; ISP = 2: Floquet multipliers, LP / BP / PD / TR (Neimark-Sacker).
-# Restart: IRS = 'HB1' (first HB of the equilibrium run), 'HB2', ... (the script sets it).
-e = '{name}'
-unames = {unames}
-parnames = {parnames}
-NDIM = {model.n}, IPS = 2, IRS = 'HB1', ILP = 1
+# Restart: IRS = 'HB1' (first HB of the equilibrium run), 'HB2', ... (the script sets it).""",
+                      f"""IPS = 2, IRS = 'HB1', ILP = 1
 ICP = [1, 11]
 NTST = {ntst}, NCOL = {ncol}, IAD = 3, ISP = 2, ISW = 1, IPLT = 0, NBC = 0, NINT = 0
 NMX = {nmx}, NPR = 10000, MXBF = 0, IID = 2, ITMX = 8, ITNW = 7, NWTN = 3, JAC = 1
@@ -258,48 +265,117 @@ EPSL = 1e-09, EPSU = 1e-09, EPSS = 1e-06
 DS = 0.01, DSMIN = 1e-06, DSMAX = 0.2, IADS = 1
 NPAR = 11
 THL = {{11: 0.0}}, THU = {{}}
-UZSTOP = {{1: [{lo!r}, {hi!r}], 11: {float(period_max)!r}}}
-"""
+UZSTOP = {{1: [{lo!r}, {hi!r}], 11: {float(period_max)!r}}}""")
 
 
-def run_script(name: str) -> str:
-    """``<name>.auto``: runs the equilibrium and every Hopf branch, prints special points as JSON."""
+def constants_two_parameter(model, name: str, kind: str, speeds=(5.0, 25.0), k_betas=(3500.0, 6000.0),
+                            ntst: int = 80, ncol: int = 4, nmx: int = 600) -> str:
+    """``c.<name>.hb2`` / ``.lp2`` / ``.tr2``: an HB, LP or TR point continued in (v, k_beta)
+    (ISW = 2; the steps are dominated by k_beta in N m/rad, hence DSMAX = 20)."""
+    lo, hi = float(speeds[0]), float(speeds[1])
+    klo, khi = float(k_betas[0]), float(k_betas[1])
+    what = {"hb2": "Hopf points of straight running", "lp2": "folds of cycles (LP)",
+            "tr2": "torus bifurcations of cycles (TR = Neimark-Sacker)"}[kind]
+    ips, icp, thl = (1, "[1, 2]", "{}") if kind == "hb2" else (2, "[1, 2, 11]", "{11: 0.0}")
+    return _constants(model, name, f"""{what} continued in (v, k_beta) = (PAR(1), PAR(2)),
+# ISW = 2; the script starts from each HB / LP / TR label (for LP and TR AUTO first generates
+# the extended starting data and stops at an EP, from which both directions are run, DS = +-).""",
+                      f"""IPS = {ips}, IRS = 0, ILP = 0
+ICP = {icp}
+NTST = {ntst}, NCOL = {ncol}, IAD = 3, ISP = 1, ISW = 2, IPLT = 0, NBC = 0, NINT = 0
+NMX = {nmx}, NPR = 10000, MXBF = 0, IID = 2, ITMX = 8, ITNW = 7, NWTN = 3, JAC = 1
+EPSL = 1e-09, EPSU = 1e-09, EPSS = 1e-06
+DS = 0.01, DSMIN = 1e-06, DSMAX = 20.0, IADS = 1
+NPAR = 11
+THL = {thl}, THU = {{}}
+UZSTOP = {{1: [{lo!r}, {hi!r}], 2: [{klo!r}, {khi!r}]}}""")
+
+
+_SCRIPT_HEAD = '''import json, sys, time
+# AUTO-07p 0.9.2 reads its solution files with numpy when numpy can be imported, and that
+# reader fails with numpy >= 2 (it compares an array with []); its own pure-Python arrays work.
+try:
+    from importlib.metadata import version as _version
+    if "numpy" not in sys.modules and int(_version("numpy").split(".")[0]) >= 2:
+        sys.modules["numpy"] = None
+except Exception:
+    pass
+'''
+
+
+def run_script(name: str, two_parameter: bool = False) -> str:
+    """``<name>.auto``: runs the equilibrium and every Hopf branch (and, with ``two_parameter``,
+    the HB / LP / TR curves in (v, k_beta)); prints the special points and curves as JSON."""
+    curves = f'''
+def curve(start, constants, what, start_label):
+    """Both directions of a two-parameter run; (v, k_beta) of every point."""
+    out = []
+    if what != 'HB':   # AUTO first generates the extended starting data (an EP label)
+        t1 = time.time()
+        start = run(start, c=constants)('EP')[-1]
+        times['curves_s'].append(time.time() - t1)
+    for ds in (0.01, -0.01):
+        t1 = time.time()
+        r = run(start, c=constants, DS=ds)
+        times['curves_s'].append(time.time() - t1)
+        pts = [(row['v'], row['k_beta']) for b in r for row in b]
+        out.append({{'type': what, 'from': start_label, 'direction': ds,
+                    'speed_m_s': [p[0] for p in pts], 'k_beta': [p[1] for p in pts],
+                    'special': [{{'type': s['TY name'], 'speed_m_s': s['v'], 'k_beta': s['k_beta']}}
+                                for s in r() if s['TY name'] not in ('RG', 'No Label')]}})
+    return out
+
+if TWO_PARAMETER:
+    t2 = time.time()
+    for k, hb in enumerate(eq('HB')):
+        curves += curve(hb, '{name}.hb2', 'HB', 'HB%d' % (k + 1))
+    for k, po in enumerate(branches):
+        for ty, c in (('LP', '{name}.lp2'), ('TR', '{name}.tr2')):
+            for j, sol in enumerate(po(ty)):
+                curves += curve(sol, c, ty, 'HB%d %s%d' % (k + 1, ty, j + 1))
+    times['two_parameter_s'] = time.time() - t2
+'''
     return f'''# AUTO-07p script (run with: auto-07p {name}.auto) for the shimmy export "{name}".
-# Prints one JSON line "SHIMMY_AUTO_RESULT {{...}}" with the special points and the run times.
-import json, time
+# Prints one JSON line "SHIMMY_AUTO_RESULT {{...}}" with the special points, curves and run times.
+{_SCRIPT_HEAD}TWO_PARAMETER = {bool(two_parameter)!r}
 t0 = time.time()
 eq = run(e='{name}', c='{name}.eq')
-t_eq = time.time() - t0
-points, times = [], {{'equilibrium_s': t_eq, 'cycles_s': []}}
+points, curves, branches = [], [], []
+times = {{'equilibrium_s': time.time() - t0, 'cycles_s': [], 'curves_s': []}}
 for sol in eq('HB'):
     points.append({{'type': 'HB', 'branch': 'equilibrium', 'label': sol['LAB'],
-                   'speed_m_s': sol['PAR(1)'], 'period': sol['PAR(11)']}})
+                   'speed_m_s': sol['v'], 'period': sol['period']}})
 for k, hb in enumerate(eq('HB')):
     t1 = time.time()
     po = run(hb, c='{name}.po')
     times['cycles_s'].append(time.time() - t1)
+    branches.append(po)
     save(po, '{name}_po%d' % (k + 1))
     for ty in ('LP', 'TR', 'PD', 'BP'):
         for sol in po(ty):
             points.append({{'type': ty, 'branch': 'HB%d' % (k + 1), 'label': sol['LAB'],
-                           'speed_m_s': sol['PAR(1)'], 'period': sol['PAR(11)']}})
+                           'speed_m_s': sol['v'], 'period': sol['period']}})
 save(eq, '{name}_eq')
-times['total_s'] = time.time() - t0
-print('SHIMMY_AUTO_RESULT ' + json.dumps({{'points': points, 'times': times}}))
+{curves}times['total_s'] = time.time() - t0
+print('SHIMMY_AUTO_RESULT ' + json.dumps({{'points': points, 'curves': curves, 'times': times}}))
 '''
 
 
 def write_auto07p(model, out_dir, name: str | None = None, speeds=(5.0, 25.0), ntst: int = 80,
-                  ncol: int = 4) -> list[Path]:
-    """Write ``<name>.c``, ``c.<name>.eq``, ``c.<name>.po`` and ``<name>.auto`` into ``out_dir``."""
+                  ncol: int = 4, k_betas=None) -> list[Path]:
+    """Write ``<name>.c``, the constants files and ``<name>.auto`` into ``out_dir``; with a
+    ``k_betas`` box also the two-parameter constants (and the script runs them)."""
     from bikes._io import atomic_write_text
 
     out = Path(out_dir)
     name = name or safe_name(model.bike.name)
     files = {f"{name}.c": c_source(model, name, start_speed_m_s=float(speeds[0])),
              f"c.{name}.eq": constants_equilibrium(model, name, speeds),
-             f"c.{name}.po": constants_cycles(model, name, speeds, ntst, ncol),
-             f"{name}.auto": run_script(name)}
+             f"c.{name}.po": constants_cycles(model, name, speeds, ntst, ncol)}
+    if k_betas is not None:
+        for kind in ("hb2", "lp2", "tr2"):
+            files[f"c.{name}.{kind}"] = constants_two_parameter(model, name, kind, speeds, k_betas, ntst, ncol)
+    files[f"{name}.auto"] = run_script(name, two_parameter=k_betas is not None)
     paths = []
     for fname, text in files.items():
         p = out / fname

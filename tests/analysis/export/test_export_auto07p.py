@@ -70,3 +70,37 @@ def test_c_file_matches_the_model(model, tmp_path):
         assert np.max(np.abs(dp - Pr)) <= 1e-12 * np.max(np.abs(Pr))
     # stpnt: the straight-running equilibrium
     assert "for (i = 0; i < ndim; i++) u[i] = 0.0;" in (tmp_path / "bike.c").read_text()
+
+
+def _auto_ready() -> bool:
+    return all(shutil.which(t) for t in ("auto-07p", "gfortran", "gcc"))
+
+
+@pytest.mark.skipif(not _auto_ready(), reason="needs Debian's auto-07p and gfortran (apt-get install auto-07p gfortran)")
+def test_auto07p_runs_the_export_and_agrees_with_ours(tmp_path):
+    """The exported files run unchanged in AUTO-07p (its own script, its own constants), and its
+    HB, TR (Neimark-Sacker) and LP points equal our H, NS and LPC speeds to 1e-6 m/s."""
+    import json
+    import os
+
+    from bikes import load_bike
+    from bikes.reduced import ReducedBicycle
+
+    from analysis.bifurcation import one_parameter_diagram
+
+    model = ReducedBicycle(load_bike("racing-hands-on"))
+    export_model(model, "auto07p", tmp_path)
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    run = subprocess.run(["auto-07p", "racing_hands_on.auto"], cwd=tmp_path, capture_output=True, text=True,
+                         env=env, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    line = [s for s in run.stdout.splitlines() if s.startswith("SHIMMY_AUTO_RESULT ")]
+    assert line, run.stdout[-2000:] + run.stderr[-2000:]
+    auto = json.loads(line[0].split(" ", 1)[1])["points"]
+    ours = one_parameter_diagram(model, (5.0, 25.0), progress=False)
+    kinds = {"HB": "H", "TR": "NS", "LP": "LPC"}
+    theirs = sorted((kinds[p["type"]], p["speed_m_s"]) for p in auto if p["type"] in kinds)
+    mine = sorted((p.type, p.speed_m_s) for p in ours.points if p.type in kinds.values())
+    assert [t for t, _ in theirs] == [t for t, _ in mine] and len(mine) == 5
+    for (t, a), (_, b) in zip(theirs, mine):
+        assert abs(a - b) < 1e-6, (t, a, b)
