@@ -36,17 +36,22 @@ class NewtonResult:
     iterations: int
     residual_norm: float
     factor: Any = None
+    chord: bool = False          # converged on the Jacobian of the starting point
 
 
 @dataclass
 class ArcPoint:
-    """A converged point with its unit tangent and frozen reference."""
+    """A converged point with its unit tangent and frozen reference.
+
+    ``lin``: the problem's linearisation at ``u`` (problems with ``factorize(...,
+    lin=...)``), reused as the chord Jacobian of the next correction."""
 
     u: np.ndarray
     tangent: np.ndarray
     ref: Any
     s: float
     newton_iterations: int
+    lin: Any = None
 
 
 def _augment(J, row: np.ndarray):
@@ -68,13 +73,16 @@ class _DenseLU:
         return sla.lu_solve(self.lu, b, check_finite=False)
 
 
-def factorize_bordered(problem, u, ref, row: np.ndarray):
+def factorize_bordered(problem, u, ref, row: np.ndarray, lin=None):
     """LU factors of ``[jacobian(u, ref); row]``.
 
-    Uses ``problem.augmented`` when the problem assembles the bordered
-    matrix itself (cached sparse pattern), otherwise stacks the row.
+    Uses ``problem.factorize`` when the problem factorises the bordered matrix
+    itself (condensed collocation LU), else ``problem.augmented`` (the problem
+    assembles it on a cached sparse pattern), otherwise stacks the row.
     Raises ``np.linalg.LinAlgError`` on a singular matrix.
     """
+    if hasattr(problem, "factorize"):
+        return problem.factorize(u, ref, row, lin=lin) if lin is not None else problem.factorize(u, ref, row)
     if hasattr(problem, "augmented"):
         A = problem.augmented(u, ref, row)
     else:
@@ -133,16 +141,28 @@ class PseudoArclength:
         return t / np.sqrt(self.wdot(t, t))
 
     def correct(self, u_pred: np.ndarray, base: np.ndarray, tangent: np.ndarray,
-                sigma: float, ref) -> NewtonResult:
-        """Newton on ``F(u)=0, <t, u-base>_w = sigma`` starting at ``u_pred``."""
+                sigma: float, ref, lin=None) -> NewtonResult:
+        """Newton on ``F(u)=0, <t, u-base>_w = sigma`` starting at ``u_pred``.
+
+        With ``lin`` (the linearisation at ``base``) the iteration starts as a chord
+        method on that Jacobian and switches to Newton if it contracts by less than
+        a factor ``chord_contraction`` per step.
+        """
         s = self.settings
         wt = self.w * tangent
         u = u_pred.copy()
+        chord = None
+        if lin is not None:
+            try:
+                chord = factorize_bordered(self.problem, base, ref, wt, lin=lin)
+            except (np.linalg.LinAlgError, ValueError):
+                chord = None
+        used_chord, size_prev = chord is not None, np.inf
         for it in range(1, s.max_newton_iter + 1):
             F = self.problem.residual(u, ref)
             g = float(wt @ (u - base)) - sigma
             try:
-                fac = factorize_bordered(self.problem, u, ref, wt)
+                fac = chord if chord is not None else factorize_bordered(self.problem, u, ref, wt)
                 du = _checked_solve(fac, -np.concatenate([F, [g]]))
             except (np.linalg.LinAlgError, ValueError):
                 return NewtonResult(u, False, it, np.inf)
@@ -153,20 +173,26 @@ class PseudoArclength:
             if size <= s.newton_tol * (1.0 + np.max(np.abs(u))):
                 F = self.problem.residual(u, ref)
                 res = float(np.max(np.abs(F)))
-                return NewtonResult(u, bool(np.isfinite(res)), it, res, fac)
+                return NewtonResult(u, bool(np.isfinite(res)), it, res, None if chord is not None else fac,
+                                    used_chord)
+            if chord is not None and size > s.chord_contraction * size_prev:
+                chord = None                # slow: continue with Newton
+            size_prev = size
         return NewtonResult(u, False, s.max_newton_iter, np.inf)
 
     def make_point(self, u: np.ndarray, t_prev: np.ndarray, s: float,
                    iterations: int = 0, factor=None) -> ArcPoint:
-        """Freeze the reference at ``u`` and compute the tangent there."""
+        """Freeze the reference at ``u`` and compute the tangent (and linearisation) there."""
         ref = self.problem.make_reference(u)
+        if factor is None:
+            factor = factorize_bordered(self.problem, u, ref, self.w * t_prev)
         t = self.tangent(u, ref, t_prev, factor)
-        return ArcPoint(u, t, ref, s, iterations)
+        return ArcPoint(u, t, ref, s, iterations, getattr(factor, "linearization", None))
 
     def point_at(self, start: ArcPoint, sigma: float) -> Optional[ArcPoint]:
         """Point at arclength ``sigma`` from ``start`` along its tangent, or None."""
         res = self.correct(start.u + sigma * start.tangent, start.u,
-                           start.tangent, sigma, start.ref)
+                           start.tangent, sigma, start.ref, start.lin)
         if not res.converged:
             return None
         try:
@@ -199,7 +225,7 @@ class PseudoArclength:
                 h = max(h * s.shrink, s.h_min)
             self.last_step = h
             yield new
-            if new.newton_iterations <= s.fast_newton_iter:
+            if new.newton_iterations <= (s.fast_chord_iter if new.lin is not None else s.fast_newton_iter):
                 h = min(h * s.grow, s.h_max)
             pt = new
         self.stop_reason = "max_steps reached"

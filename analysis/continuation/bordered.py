@@ -26,10 +26,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
-from .arclength import PERMC_SPEC
+from .condensed import CondensedMatrix
 from .system import dfdp, jac_x
 
 __all__ = ["BorderedSolution", "fold_operator", "torus_operator", "solve_bordered_pair",
@@ -46,51 +44,36 @@ class BorderedSolution:
     psi_border: complex = 0.0
 
 
-def _blocks_coo(coll, blk):
-    """COO entries of the collocation blocks."""
-    return coll._rows_blk, coll._cols_blk, blk.ravel()
+def fold_operator(coll, u, phase_row, b, c) -> CondensedMatrix:
+    """The bordered fold operator (size nX + 2; rows: collocation, periodicity, phase, ``c``;
+    columns: nodes, T, ``b``), condensed on the interval factors of ``u``."""
+    nX, nc, n, N = coll.nX, coll.n_coll, coll.n, coll.N
+    fc = coll._states(u)[5]
+    zc = np.stack([-fc.reshape(N, -1), b[:nc].reshape(N, -1)], axis=2)
+    zbc = np.stack([np.zeros(n), b[nc:nX]], axis=1)
+    dX = np.stack([phase_row, c[:nX]])
+    dz = np.array([[0.0, b[nX]], [c[nX], 0.0]])
+    return CondensedMatrix(coll.factors(u), 1.0, -1.0, zc, zbc, dX, dz)
 
 
-def fold_operator(coll, u, phase_row, b, c):
-    """Square CSC matrix of the bordered fold operator (size nX + 2)."""
-    nX, nc, n = coll.nX, coll.n_coll, coll.n
-    X, T, P, xk, dxc, fc = coll._states(u)
-    rb, cb, vb = _blocks_coo(coll, coll.blocks(u))
-    M = nX + 2
-    rows = np.concatenate([rb, np.arange(nc), coll._rows_per, np.full(nX, nc + n),
-                           np.arange(nX + 1), np.full(nX + 1, nX + 1)])
-    cols = np.concatenate([cb, np.full(nc, nX), coll._cols_per, np.arange(nX),
-                           np.full(nX + 1, nX + 1), np.arange(nX + 1)])
-    vals = np.concatenate([vb, -fc.ravel(), coll._per_vals, phase_row, b, c])
-    return sp.csc_matrix((vals, (rows, cols)), shape=(M, M))
+def torus_operator(coll, u, theta, b=None, c=None) -> CondensedMatrix:
+    """The torus operator, boundary rows ``v(1) - e^{i theta} v(0)``: bordered by ``b``, ``c``
+    (size nX + 1), or alone (size nX) without borders."""
+    nX, nc, n, N = coll.nX, coll.n_coll, coll.n, coll.N
+    alpha = -np.exp(1j * theta)
+    if b is None:
+        return CondensedMatrix(coll.factors(u), alpha, 1.0)
+    return CondensedMatrix(coll.factors(u), alpha, 1.0, b[:nc].reshape(N, -1, 1), b[nc:nX].reshape(n, 1),
+                           c[None, :nX], np.zeros((1, 1)))
 
 
-def torus_operator(coll, u, theta, b, c):
-    """Square complex CSC matrix of the bordered torus operator (size nX + 1).
-
-    Boundary rows ``v(1) - e^{i theta} v(0)``."""
-    nX, nc, n = coll.nX, coll.n_coll, coll.n
-    rb, cb, vb = _blocks_coo(coll, coll.blocks(u))
-    M = nX + 1
-    e = np.exp(1j * theta)
-    rows = np.concatenate([rb, nc + np.arange(n), nc + np.arange(n), np.arange(nX),
-                           np.full(nX, nX)])
-    cols = np.concatenate([cb, nX - n + np.arange(n), np.arange(n), np.full(nX, nX),
-                           np.arange(nX)])
-    vals = np.concatenate([vb.astype(complex), np.ones(n), np.full(n, -e), b, c])
-    return sp.csc_matrix((vals, (rows, cols)), shape=(M, M))
-
-
-def solve_bordered_pair(A) -> BorderedSolution:
-    """Factorise a bordered operator once and solve for ``phi`` and ``psi``."""
-    M = A.shape[0]
-    lu = spla.splu(A, permc_spec=PERMC_SPEC)
-    e = np.zeros(M, dtype=A.dtype)
+def solve_bordered_pair(op) -> BorderedSolution:
+    """Solve a (factorised) bordered operator for ``phi`` and ``psi``."""
+    size = op.size
+    e = np.zeros(size, dtype=op.dtype)
     e[-1] = 1.0
-    z = lu.solve(e)
-    y = lu.solve(e, trans="T")
-    if not (np.all(np.isfinite(z)) and np.all(np.isfinite(y))):
-        raise np.linalg.LinAlgError("singular bordered operator")
+    z = op.solve(e)
+    y = op.solve_T(e)
     return BorderedSolution(z[:-1], y[:-1], z[-1], y[-1])
 
 

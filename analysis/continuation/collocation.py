@@ -15,9 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from math import factorial
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 
+from .condensed import CondensedMatrix, IntervalFactors
 from .system import dfdp, jac_x, rhs
 
 __all__ = ["CollocationScheme", "CollocationProblem", "ArclengthScales", "node_times", "evaluate_profile",
@@ -72,6 +74,22 @@ class CollocationScheme:
         """Lagrange basis values ``(len(s), m+1)`` at local points ``s``."""
         s = np.asarray(s, dtype=float)
         return (s[:, None] ** np.arange(self.m + 1)[None, :]) @ self.coef
+
+
+@numba.njit(cache=True)
+def _assemble_blocks(A, L, D, h, T):
+    """``blk[j, k, a, i, b] = D[k, i] / h_j delta_ab - T L[k, i] A[j, k, a, b]``."""
+    N, m, n = A.shape[0], A.shape[1], A.shape[2]
+    blk = np.empty((N, m, n, m + 1, n))
+    for j in range(N):
+        for k in range(m):
+            for a in range(n):
+                for i in range(m + 1):
+                    c = -T * L[k, i]
+                    for b in range(n):
+                        blk[j, k, a, i, b] = c * A[j, k, a, b]
+                    blk[j, k, a, i, a] += D[k, i] / h[j]
+    return blk
 
 
 def node_times(mesh: np.ndarray, m: int) -> np.ndarray:
@@ -306,10 +324,7 @@ class CollocationProblem:
             return self._bcache[1]
         X, T, P, xk, dxc, fc = self._states(u)
         A = jac_x(self.system, xk, P).reshape(self.N, self.m, self.n, self.n)
-        sch = self.scheme
-        blk = -T * sch.L[None, :, None, :, None] * A[:, :, :, None, :]
-        blk += ((sch.D[None, :, None, :, None] / self.h[:, None, None, None, None])
-                * self._eye[None, None, :, None, :])
+        blk = _assemble_blocks(A, self.scheme.L, self.scheme.D, self.h, float(T))
         self._bcache = (u, blk, A)
         return blk
 
@@ -375,20 +390,35 @@ class CollocationProblem:
         """Phase reference frozen at an accepted orbit ``u``."""
         return self.phase_row(self.unpack(u)[0])
 
-    def monodromy(self, u: np.ndarray, blocks: np.ndarray | None = None) -> np.ndarray:
-        """Monodromy matrix by condensing the collocation blocks interval by interval.
+    def factors(self, u: np.ndarray) -> IntervalFactors:
+        """Inverted interval blocks at ``u`` (cached with the blocks), shared by every operator."""
+        self.blocks(u)
+        if len(self._bcache) < 4:
+            self._bcache = self._bcache + (IntervalFactors(self._bcache[1]),)
+        return self._bcache[3]
 
-        On interval j the block ``[L | M R]`` (first node | interior and end
-        nodes) gives the end node from the first: ``x_end = -(MR^-1 L)_end x_0``.
-        """
-        blk = self.blocks(u) if blocks is None else blocks
-        N, m, n = self.N, self.m, self.n
-        B = blk.reshape(N, m * n, (m + 1) * n)
-        sol = np.linalg.solve(B[:, :, n:], B[:, :, :n])
-        Phi = -sol[:, -n:, :]
-        M = np.eye(n)
-        for j in range(N):
-            M = Phi[j] @ M
+    def monodromy(self, u: np.ndarray) -> np.ndarray:
+        """Monodromy matrix: the product of the interval transfer matrices
+        ``x_end = -(S_j^-1 E_j)_end x_0`` (:class:`.condensed.IntervalFactors`)."""
+        return self.factors(u).monodromy()
+
+    def z_columns(self, u: np.ndarray) -> np.ndarray:
+        """Collocation-row entries (N, m*n, 1 + free) of the period and parameter columns."""
+        X, T, P, xk, dxc, fc = self._states(u)
+        cols = [-fc.reshape(self.N, -1)]
+        cols += [-T * dfdp(self.system, xk, P, i).T.reshape(self.N, -1) for i in self.free]
+        return np.stack(cols, axis=2)
+
+    def factorize(self, u: np.ndarray, ref, row: np.ndarray, extra_rows=None, lin=None) -> CondensedMatrix:
+        """Condensed LU of ``[jacobian(u, ref); extra_rows; row]`` (one free parameter: square);
+        ``lin = (factors, z columns)`` of another point replaces the Jacobian's own (chord)."""
+        k = 1 + len(self.free)
+        rows = [row] if extra_rows is None else list(extra_rows) + [row]
+        dX = np.stack([ref] + [r[:self.nX] for r in rows])
+        dz = np.stack([np.zeros(k)] + [r[self.nX:] for r in rows])
+        fac, zc = lin if lin is not None else (self.factors(u), self.z_columns(u))
+        M = CondensedMatrix(fac, 1.0, -1.0, zc, np.zeros((self.n, k)), dX, dz)
+        M.linearization = (fac, zc)
         return M
 
     def rhs_at_start(self, u: np.ndarray) -> np.ndarray:

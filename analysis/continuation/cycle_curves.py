@@ -25,6 +25,7 @@ import scipy.sparse as sp
 from .bordered import (fold_operator, initial_borders, operator_gradient, solve_bordered_pair,
                        torus_operator)
 from .collocation import CollocationProblem
+from .condensed import CondensedMatrix
 
 __all__ = ["FoldCurveProblem", "TorusCurveProblem", "CurveReference"]
 
@@ -85,16 +86,25 @@ class _CycleCurveProblem:
                                self._conditions(self.solution(u, ref))])
 
     def jacobian(self, u, ref):
-        """Sparse Jacobian ``(size - 1, size)``."""
+        """Sparse Jacobian ``(size - 1, size)`` (for checks; the driver uses :meth:`factorize`)."""
         c = self.coll
         top = sp.csr_matrix((c._jac_data(u, ref.phase), (c._rows, c._cols)),
                             shape=(c.nX + 1, self.size))
         rows = self._condition_rows(u, ref, self.solution(u, ref))
         return sp.vstack([top, sp.csr_matrix(rows)], format="csr")
 
-    def augmented(self, u, ref, row):
-        """Square CSC ``[jacobian; row]``."""
-        return sp.vstack([self.jacobian(u, ref), sp.csr_matrix(row[None, :])], format="csc")
+    def factorize(self, u, ref, row) -> CondensedMatrix:
+        """Condensed LU of ``[jacobian(u, ref); row]``: collocation, periodicity, phase, the
+        defining conditions and ``row``."""
+        c = self.coll
+        cond = self._condition_rows(u, ref, self.solution(u, ref))
+        zc = c.z_columns(u)
+        if self.extra:
+            zc = np.concatenate([zc, np.zeros(zc.shape[:2] + (self.extra,))], axis=2)
+        k = zc.shape[2]
+        dX = np.vstack([ref.phase[None, :], cond[:, :c.nX], row[None, :c.nX]])
+        dz = np.vstack([np.zeros((1, k)), cond[:, c.nX:], row[None, c.nX:]])
+        return CondensedMatrix(c.factors(u), 1.0, -1.0, zc, np.zeros((c.n, k)), dX, dz)
 
     def make_reference(self, u) -> CurveReference:
         """Phase reference at ``u`` and borders from the null vectors at ``u``."""

@@ -27,10 +27,7 @@ times the Gauss quadrature weights, so ``sum_c psi_c . g(t_c)`` is
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
-from .arclength import PERMC_SPEC
 from .bordered import directional_jacobian, solve_bordered_pair, torus_operator
 
 __all__ = ["fold_coefficient", "torus_coefficient", "trilinear_at_points"]
@@ -112,11 +109,9 @@ def _periodic_adjoint(coll, u):
 def _shifted_solve(coll, u, angle, rhs_c):
     """Periodic-type solve of ``v' - T A v = rhs`` with ``v(1) = e^{i angle} v(0)``."""
     nX, nc, n = coll.nX, coll.n_coll, coll.n
-    M = torus_operator(coll, u, angle, np.zeros(nX), np.zeros(nX))[:nX, :nX]
     rhs = np.zeros(nX, complex)
     rhs[:nc] = rhs_c.ravel()
-    z = spla.splu(sp.csc_matrix(M), permc_spec=PERMC_SPEC).solve(rhs)
-    return z.reshape(-1, n)
+    return torus_operator(coll, u, angle).solve(rhs).reshape(-1, n)
 
 
 def _h11(coll, u, rhs_c, psi0):
@@ -126,10 +121,9 @@ def _h11(coll, u, rhs_c, psi0):
     bcol = np.zeros(nX, complex)
     bcol[:nc] = T * fc.ravel()
     crow = coll.to_nodes(psi0.reshape(coll.N, coll.m, n)).ravel().astype(complex)
-    M = torus_operator(coll, u, 0.0, bcol, crow).tocsc()
     rhs = np.zeros(nX + 1, complex)
     rhs[:nc] = rhs_c.ravel()
-    z = spla.splu(M, permc_spec=PERMC_SPEC).solve(rhs)
+    z = torus_operator(coll, u, 0.0, bcol, crow).solve(rhs)
     return z[:nX].reshape(-1, n), z[nX]
 
 

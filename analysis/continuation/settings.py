@@ -23,6 +23,8 @@ class ContinuationSettings:
     newton_tol: float = 1e-10   # ||du||_inf <= tol * (1 + ||u||_inf)
     max_newton_iter: int = 10
     fast_newton_iter: int = 3   # converged in <= this -> grow the step
+    fast_chord_iter: int = 7    # the same for chord iterations (problems with a linearisation)
+    chord_contraction: float = 0.3  # chord iterations must shrink the update this much
     min_cos_angle: float = 0.95  # reject steps that turn the tangent more
     locate_tol: float = 1e-10   # arclength tolerance when locating zeros
     locate_max_iter: int = 40

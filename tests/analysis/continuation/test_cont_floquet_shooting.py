@@ -24,7 +24,8 @@ def test_multipliers_match_shooting(case):
         # orbit closes under independent integration
         assert np.max(np.abs(sh.x_end - cyc.initial_state)) < 1e-7
         mu_c = b.multipliers[k]
-        # match each shooting multiplier with the nearest collocation one
-        d = [np.min(np.abs(mu_c - m)) for m in sh.multipliers]
+        # match each shooting multiplier with the nearest collocation one (relative to its size:
+        # the two-oscillator orbits reach |mu| ~ 5e3)
+        d = [np.min(np.abs(mu_c - m)) / max(1.0, abs(m)) for m in sh.multipliers]
         assert max(d) < 1e-6, (case, k, mu_c, sh.multipliers)
         assert abs(mu_c[0] - 1) < 1e-6
