@@ -158,7 +158,8 @@ class PseudoArclength:
             except (np.linalg.LinAlgError, ValueError):
                 chord = None
         used_chord, size_prev = chord is not None, np.inf
-        for it in range(1, s.max_newton_iter + 1):
+        limit = s.max_newton_iter + (s.fast_chord_iter - s.fast_newton_iter if used_chord else 0)
+        for it in range(1, limit + 1):
             F = self.problem.residual(u, ref)
             g = float(wt @ (u - base)) - sigma
             try:
@@ -178,7 +179,7 @@ class PseudoArclength:
             if chord is not None and size > s.chord_contraction * size_prev:
                 chord = None                # slow: continue with Newton
             size_prev = size
-        return NewtonResult(u, False, s.max_newton_iter, np.inf)
+        return NewtonResult(u, False, limit, np.inf)
 
     def make_point(self, u: np.ndarray, t_prev: np.ndarray, s: float,
                    iterations: int = 0, factor=None) -> ArcPoint:
