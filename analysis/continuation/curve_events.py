@@ -184,15 +184,27 @@ def curve_special_point(prob, st: CurveState, kind: str, k: int) -> SpecialPoint
     return _special(st, kind, k, True, 0.0, {})
 
 
-def _evaluator(drv, prob, A: CurveState, fn):
-    """``sigma -> (fn(state), state)`` along the arc from ``A``."""
+def _evaluator(drv, prob, A: CurveState, fn, normal_form: bool):
+    """``sigma -> (fn(state), state)`` along the arc from ``A`` (the normal form only if the
+    test function needs it)."""
     def evaluate(sigma):
         arc = drv.point_at(A.arc, sigma)
         if arc is None:
             return np.nan, None
-        st = analyse_curve_point(prob, arc, A.kind, A)
+        st = analyse_curve_point(prob, arc, A.kind, A, normal_form)
         return fn(st), st
     return evaluate
+
+
+def _complete(prob, st: CurveState, A: CurveState) -> CurveState:
+    """A located state with its normal form (skipped while locating)."""
+    if st.coefficients or st is A:
+        return st
+    return analyse_curve_point(prob, st.arc, st.kind, A, True)
+
+
+# events whose test function is (part of) the normal form
+_NEEDS_NORMAL_FORM = {"LPC": ("CPC", "R1"), "NS": ("CH",)}
 
 
 def locate_curve_event(drv, prob, A: CurveState, B: CurveState, kind: str, k: int):
@@ -203,10 +215,10 @@ def locate_curve_event(drv, prob, A: CurveState, B: CurveState, kind: str, k: in
     if not (np.isfinite(fa) and np.isfinite(fb)) or np.sign(fa) == np.sign(fb):
         return None
     s = drv.settings
-    res = locate_zero(_evaluator(drv, prob, A, test), 0.0, fa, B.arc.s - A.arc.s, fb,
-                      s.locate_tol, s.locate_max_iter, payload_b=B)
-    st = res.payload if res.payload is not None else B
-    if kind in _POLE_PRONE and not abs(res.value) < 1e-3 * max(abs(fa), abs(fb)):
+    res = locate_zero(_evaluator(drv, prob, A, test, kind in _NEEDS_NORMAL_FORM[A.kind]), 0.0, fa,
+                      B.arc.s - A.arc.s, fb, s.locate_tol, s.locate_max_iter, payload_b=B)
+    st = _complete(prob, res.payload if res.payload is not None else B, A)
+    if kind in _POLE_PRONE and not _through_zero(st, A, B, res.value, fa, fb):
         return None          # the test function went through infinity, not through zero
     sp_ = _special(st, kind, k, res.converged, res.value,
                    {"sigma": res.sigma, "iterations": res.iterations})
@@ -224,6 +236,17 @@ def _locator_test(kind: str, curve: str):
             return float(np.prod(real - 1.0)) if real.size else np.nan
         return real_test
     return lambda st: st.tests.get(kind, np.nan)
+
+
+def _through_zero(st: CurveState, A: CurveState, B: CurveState, value, fa, fb) -> bool:
+    """Whether a sign change of a normal-form test is a zero, not a pole: the located value
+    is small and the coefficient itself (``|d|`` for CH) did not blow up."""
+    if not abs(value) < 1e-3 * max(abs(fa), abs(fb)):
+        return False
+    if st.kind == "NS":
+        mags = [abs(z.coefficients.get("d", np.nan)) for z in (A, B)]
+        return bool(abs(st.coefficients.get("d", np.inf)) <= 10.0 * max(mags))
+    return True
 
 
 def _add_coefficients(sp_: SpecialPoint, st: CurveState, kind: str) -> None:
@@ -267,9 +290,9 @@ def locate_edge(drv, prob, A: CurveState, B: CurveState, bounds, k: int) -> Curv
         return B
     c, edge = target
     s = drv.settings
-    res = locate_zero(_evaluator(drv, prob, A, lambda st: st.p2d[c] - edge), 0.0, A.p2d[c] - edge,
+    res = locate_zero(_evaluator(drv, prob, A, lambda st: st.p2d[c] - edge, False), 0.0, A.p2d[c] - edge,
                       B.arc.s - A.arc.s, B.p2d[c] - edge, 1e-9, s.locate_max_iter, payload_b=B)
-    return res.payload if res.payload is not None else B
+    return _complete(prob, res.payload if res.payload is not None else B, A)
 
 
 def end_by_extrapolation(prob, states: List[CurveState], beyond: Optional[CurveState], what: str,

@@ -27,7 +27,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from .arclength import PseudoArclength, join_directions
-from .collocation import ArclengthScales, adapted_mesh, remesh_profile
+from .collocation import ArclengthScales, CollocationScheme, adapted_mesh, remesh_profile
 from .curve_events import (CurveState, analyse_curve_point, curve_special_point, detect_curve_events,
                            edge_end, end_by_extrapolation, locate_curve_event, locate_edge,
                            pair_spread)
@@ -40,13 +40,20 @@ __all__ = ["continue_cycle_bifurcation_curve"]
 PROBLEMS = {"LPC": FoldCurveProblem, "NS": TorusCurveProblem}
 
 
-def _start(system, point: SpecialPoint, second_index, scales):
-    """Problem and unknown vector at the located one-parameter point."""
+def _start(system, point: SpecialPoint, second_index, scales, ntst=None):
+    """Problem and unknown vector at the located one-parameter point (its orbit moved to an
+    adapted mesh of ``ntst`` intervals if given)."""
     cyc = point.cycle
-    prob = PROBLEMS[point.type](system, cyc.parameters, (cyc.index, second_index), cyc.mesh,
+    mesh, profile = cyc.mesh, cyc.profile
+    if ntst is not None and ntst != cyc.ntst:
+        scheme = CollocationScheme.make(cyc.ncol)
+        fine = np.interp(np.linspace(0.0, 1.0, ntst + 1), np.linspace(0.0, 1.0, cyc.ntst + 1), cyc.mesh)
+        mesh = adapted_mesh(scheme, fine, remesh_profile(scheme, cyc.mesh, profile, fine))
+        profile = remesh_profile(scheme, cyc.mesh, cyc.profile, mesh)
+    prob = PROBLEMS[point.type](system, cyc.parameters, (cyc.index, second_index), mesh,
                                 cyc.ncol, scales)
-    u0 = prob.coll.pack(cyc.profile, cyc.period, [cyc.parameters[cyc.index],
-                                                  cyc.parameters[second_index]])
+    u0 = prob.coll.pack(profile, cyc.period, [cyc.parameters[cyc.index],
+                                              cyc.parameters[second_index]])
     if point.type == "NS":
         u0 = np.append(u0, point.info["angle"])
     return prob, u0
@@ -88,7 +95,7 @@ def _step_end(drv, prob, A: CurveState, st: CurveState, bounds, amp_min, theta_m
         if located is None or not _inside(bounds, located[1].p2d):
             continue
         sp_, at = located
-        if kind in ("R1", "R2"):
+        if st.kind == "NS" and kind in ("R1", "R2"):
             target = 1.0 if kind == "R1" else -1.0
             spread, ref = pair_spread(at, target), pair_spread(A, target)
             sp_.info["defective"] = bool(spread < 0.5 * ref)
@@ -158,7 +165,7 @@ def continue_cycle_bifurcation_curve(system, point: SpecialPoint, second_index: 
                                      bounds1: Sequence[float] = (-np.inf, np.inf),
                                      bounds2: Sequence[float] = (-np.inf, np.inf),
                                      parameter_scales: Sequence[float] = (1.0, 1.0),
-                                     direction="both", adapt_mesh: int = 0,
+                                     direction="both", adapt_mesh: int = 0, ntst: Optional[int] = None,
                                      theta_min: float = 0.02, amplitude_min: Optional[float] = None,
                                      settings: Optional[ContinuationSettings] = None,
                                      progress: bool = False, **overrides) -> BifurcationCurve:
@@ -172,6 +179,7 @@ def continue_cycle_bifurcation_curve(system, point: SpecialPoint, second_index: 
     parameter_scales : scales of the two parameters in the arclength metric.
     direction : +1 / -1 (initial sign of the change of the second parameter) or 'both'.
     adapt_mesh : redistribute the mesh every this many steps (0: never).
+    ntst : mesh intervals of the curve (default: the point's own mesh).
     theta_min : an NS curve ends at R1 / R2 when theta or pi - theta drops below this (rad).
     amplitude_min : the curve ends at the equilibrium when the orbit's scaled half
         peak-to-peak amplitude drops below this (default: 1e-3 of the starting one).
@@ -188,7 +196,7 @@ def continue_cycle_bifurcation_curve(system, point: SpecialPoint, second_index: 
     sc = point.info.get("scales") or {}
     scales = ArclengthScales(tuple(float(x) for x in parameter_scales), sc.get("period", 1.0),
                              sc.get("state"))
-    prob, u0 = _start(system, point, int(second_index), scales)
+    prob, u0 = _start(system, point, int(second_index), scales, ntst)
     drv = PseudoArclength(prob, s)
     k2 = prob.coll.nX + 2
     t_fix = np.zeros(prob.size)
