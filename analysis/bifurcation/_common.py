@@ -12,6 +12,12 @@ from analysis.continuation.results import to_jsonable
 # Parameter positions in the bicycle's continuation parameter vector (bikes.reduced.PARAMETERS).
 IV, IK, IC = 0, 1, 2
 ABBREVIATION = {"wobble": "wo", "weave": "we", "capsize": "ca", "other": "ot"}
+
+
+def abbreviation(label: str) -> str:
+    """Short form of a branch label for names: 'wobble' -> 'wo', 'weave 2T' -> 'we2T'."""
+    base, _, suffix = str(label).partition(" ")
+    return ABBREVIATION.get(base, base) + suffix
 # Amplitudes shown in the paper's Figure 8: name -> (state name, default index, axis label).
 FIGURE_STATES = (
     ("steer", "steer_rad", 6, r"$\delta$ [deg]"),

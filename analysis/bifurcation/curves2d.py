@@ -19,7 +19,7 @@ import numpy as np
 from analysis.continuation import continue_cycle_bifurcation_curve, continue_hopf_curve
 from analysis.continuation.results import to_jsonable
 
-from ._common import ABBREVIATION, IK, IV
+from ._common import IK, IV, abbreviation
 
 __all__ = ["CURVE_TYPES", "on_polyline", "hopf_curve", "cycle_curve", "covered", "name_curves",
            "codim2_points", "name_slice_points"]
@@ -65,7 +65,7 @@ def hopf_curve(model, label: str, hp, speeds, k_betas, max_steps: int) -> dict:
     """The Hopf curve through the Hopf point ``hp`` (mode ``label``) as a plain dict."""
     hc = continue_hopf_curve(model, hp, None, None, (IV, IK), bounds1=speeds, bounds2=k_betas,
                              scales=(1.0, 1000.0), max_steps=max_steps, h_max=0.1)
-    name = f"H_{ABBREVIATION.get(label, label)}"
+    name = f"H_{abbreviation(label)}"
     return {"type": "H", "label": label, "branch": label, "name": name, "speed_m_s": hc.p1,
             "k_beta": hc.p2, "frequency_hz": hc.omega / (2 * math.pi), "lyapunov": hc.lyapunov,
             "stop_reason": hc.stop_reason, "seed": {"speed_m_s": float(hp.parameters[IV]),
@@ -73,12 +73,13 @@ def hopf_curve(model, label: str, hp, speeds, k_betas, max_steps: int) -> dict:
             "curve": hc}
 
 
-def cycle_curve(model, point, speeds, k_betas, adapt_mesh: int, max_steps: int) -> dict:
-    """The NS / LPC curve through a slice point (`DiagramPoint`) as a plain dict."""
+def cycle_curve(model, point, speeds, k_betas, adapt_mesh: int, max_steps: int, ntst=None) -> dict:
+    """The NS / LPC curve through a slice point (`DiagramPoint`) as a plain dict (orbits on ``ntst``
+    intervals; default: the point's own mesh)."""
     bc = continue_cycle_bifurcation_curve(model, point.special, IK, bounds1=speeds, bounds2=k_betas,
                                           parameter_scales=(1.0, 1000.0), h_max=0.2,
-                                          max_steps=max_steps, adapt_mesh=adapt_mesh)
-    name = f"{point.type}_{ABBREVIATION.get(point.branch, point.branch)}"
+                                          max_steps=max_steps, adapt_mesh=adapt_mesh, ntst=ntst)
+    name = f"{point.type}_{abbreviation(point.branch)}"
     out = {"type": point.type, "branch": point.branch, "label": point.branch, "name": name,
            "speed_m_s": bc.parameter, "k_beta": bc.second, "period_s": bc.period,
            "stop_reason": bc.stop_reason, "normal_form": bc.normal_form,

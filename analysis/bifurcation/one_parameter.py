@@ -21,7 +21,7 @@ from analysis.continuation import (Branch, HopfPoint, continue_cycles, eigenvalu
                                    locate_hopf, solve_equilibrium)
 from analysis.continuation.results import to_jsonable
 
-from ._common import (ABBREVIATION, IV, angle_index_of, as_model, bike_name,
+from ._common import (IV, abbreviation, angle_index_of, as_model, bike_name,
                       check_range, parameter_vector, save_npz, sidecar_paths, state_indices,
                       write_json)
 
@@ -90,14 +90,17 @@ class DiagramPoint:
 
 @dataclass
 class CycleBranch:
-    """A branch of periodic orbits born at a Hopf point."""
+    """A branch of periodic orbits born at a Hopf point, or switched to at a BPC / PD point of
+    another branch (``origin``: type, index of that branch, speed, direction; the label then
+    carries a suffix: ``'weave 2T'`` period-doubled, ``'weave bp+'`` / ``'bp-'`` from a BPC)."""
 
     label: str
-    hopf: int                 # index into OneParameterDiagram.hopf
+    hopf: int                 # index into OneParameterDiagram.hopf (of the parent branch if switched)
     end_hopf: Optional[int]   # Hopf point the branch ran back into, if any
     branch: Branch = field(repr=False)
     ntst: int = 0
     seconds: float = 0.0
+    origin: Optional[dict] = None
 
     @property
     def speed(self) -> np.ndarray:
@@ -140,7 +143,8 @@ class CycleBranch:
     def to_dict(self, idx: dict) -> dict:
         b = self.branch
         return to_jsonable({
-            "label": self.label, "hopf": self.hopf, "end_hopf": self.end_hopf, "points": len(b),
+            "label": self.label, "hopf": self.hopf, "end_hopf": self.end_hopf, "origin": self.origin,
+            "points": len(b),
             "ntst": self.ntst, "ncol": b.ncol, "seconds": self.seconds, "stop_reason": b.stop_reason,
             "max_trivial_multiplier_error": self.max_trivial_error,
             "speed_m_s": b.parameter, "period_s": b.period, "stable": b.stable,
@@ -429,7 +433,7 @@ def _name_points(points: List[DiagramPoint]) -> None:
     """'TYPE_ab' names, numbered by speed when a name repeats."""
     base = {}
     for p in points:
-        key = f"{p.type}_{ABBREVIATION.get(p.branch, p.branch)}" if p.branch != "equilibrium" else f"{p.type}_eq"
+        key = f"{p.type}_{abbreviation(p.branch)}" if p.branch != "equilibrium" else f"{p.type}_eq"
         base.setdefault(key, []).append(p)
     for key, group in base.items():
         group.sort(key=lambda q: q.speed_m_s)
@@ -442,7 +446,7 @@ def one_parameter_diagram(model, speeds=(5.0, 25.0), k_beta=None, c_delta=None, 
                           h_max: float = 0.2, max_steps: int = 400, period_max: float = 20.0,
                           max_trivial_error: float = 1e-4, max_ntst: int = 160,
                           locate_tol: float = 1e-9, angle_index: dict | None = None,
-                          progress: bool = True) -> OneParameterDiagram:
+                          switch_depth: int = 1, progress: bool = True) -> OneParameterDiagram:
     """Bifurcation diagram of straight running and its cycles along the speed.
 
     Parameters
@@ -457,6 +461,8 @@ def one_parameter_diagram(model, speeds=(5.0, 25.0), k_beta=None, c_delta=None, 
     max_trivial_error : a branch whose |mu_trivial - 1| exceeds this is recomputed
         with twice the mesh intervals (up to ``max_ntst``).
     locate_tol : arclength tolerance of the special-point location.
+    switch_depth : branch switching at BPC / PD points of the branches, this many generations deep
+        (0: none): the doubled cycle at a PD, both branches through a BPC.
     angle_index : roll/steer/beta positions for the mode labels (default from state names).
     progress : tqdm progress bars.
 
@@ -512,6 +518,8 @@ def one_parameter_diagram(model, speeds=(5.0, 25.0), k_beta=None, c_delta=None, 
             covered.add(cb.end_hopf)
         covered.add(i)
         branches.append(cb)
+    branches += _switched_branches(model, branches, (lo, hi), adapt_mesh, h_max, max_steps, period_max,
+                                   locate_tol, progress, switch_depth)
 
     # special points
     points: List[DiagramPoint] = []
@@ -555,6 +563,37 @@ def _continue_from_hopf(model, h: HopfInfo, i, bounds, ntst, ncol, adapt_mesh, h
         if cb.max_trivial_error <= max_trivial_error or 2 * ntst > max_ntst:
             return cb
         ntst *= 2
+
+
+def _switched_branches(model, branches, bounds, adapt_mesh, h_max, max_steps, period_max, locate_tol,
+                       progress, depth) -> List[CycleBranch]:
+    """Branches through the BPC and PD points of ``branches`` (and of theirs, ``depth`` deep)."""
+    from analysis.continuation.branch_switching import branch_switch_starts
+
+    out, parents = [], list(enumerate(branches))
+    for _ in range(depth):
+        new = []
+        for bi, cb in parents:
+            for sp in cb.branch.special_points:
+                if sp.type not in ("BPC", "PD") or not sp.located or not bounds[0] <= sp.parameter <= bounds[1]:
+                    continue
+                for start in branch_switch_starts(model, sp):
+                    t0 = time.perf_counter()
+                    b = continue_cycles(model, start, bounds=bounds, adapt_mesh=adapt_mesh, h_max=h_max,
+                                        max_steps=max_steps, period_max=2 * period_max, locate_tol=locate_tol,
+                                        progress=progress)
+                    sign = start.info["switched_from"]["direction"]
+                    label = cb.label + (" 2T" if sp.type == "PD" else f" bp{'+' if sign > 0 else '-'}")
+                    origin = {"type": sp.type, "from_branch": bi, "speed_m_s": float(sp.parameter),
+                              "direction": sign}
+                    new.append(CycleBranch(label, cb.hopf, None, b, len(b.mesh[0]) - 1,
+                                           time.perf_counter() - t0, origin))
+        base = len(branches) + len(out)
+        out += new
+        parents = [(base + i, c) for i, c in enumerate(new)]
+        if not new:
+            break
+    return out
 
 
 def _end_hopf(cb: CycleBranch, hopf: List[HopfInfo], start: int) -> Optional[int]:

@@ -122,3 +122,51 @@ def test_accepts_a_bike_and_rejects_bad_speeds(dev_model):
         one_parameter_diagram(dev_model, (0.0, 5.0), progress=False)
     d = one_parameter_diagram(dev_model.bike, (5.0, 8.0), ntst=20, progress=False)
     assert d.bike == dev_model.bike.name
+
+
+def _pitchfork_model():
+    """12 states: a Hopf oscillator (mu = v - 0.5) in states 0-1, z' = (mu - m0) z - z^3 in state 2
+    (branch point of cycles at v = 0.5 + m0) and nine decoupled decaying states; p = (v, m0, w)."""
+    from analysis.continuation import System
+
+    def f(x, p):
+        mu, m0, w = p[0] - 0.5, p[1], p[2]
+        r2 = x[0] ** 2 + x[1] ** 2
+        out = -np.array(x, float)
+        out[0] = mu * x[0] - w * x[1] - x[0] * r2
+        out[1] = w * x[0] + mu * x[1] - x[1] * r2
+        out[2] = (mu - m0) * x[2] - x[2] ** 3
+        return out
+
+    def fx(x, p):
+        x = np.asarray(x, float)
+        X = x.reshape(12, -1)
+        mu, m0, w = p[0] - 0.5, p[1], p[2]
+        J = np.zeros((X.shape[1], 12, 12))
+        J[:, range(3, 12), range(3, 12)] = -1.0
+        a, b, z = X[0], X[1], X[2]
+        J[:, 0, 0], J[:, 0, 1] = mu - 3 * a ** 2 - b ** 2, -w - 2 * a * b
+        J[:, 1, 0], J[:, 1, 1] = w - 2 * a * b, mu - a ** 2 - 3 * b ** 2
+        J[:, 2, 2] = mu - m0 - 3 * z ** 2
+        return J[0] if x.ndim == 1 else J
+
+    return System.from_functions(f, fx, 12)
+
+
+def test_branches_switched_at_a_branch_point_appear_in_the_diagram():
+    from analysis.bifurcation import one_parameter_diagram
+
+    m0 = 0.2
+    d = one_parameter_diagram(_pitchfork_model(), (0.3, 1.2), k_beta=m0, c_delta=2.0, ntst=20,
+                              angle_index={"roll": 3, "steer": 4, "beta": 5}, progress=False)
+    bpc = d.points_of("BPC")
+    assert len(bpc) == 1 and abs(bpc[0].speed_m_s - (0.5 + m0)) < 1e-6
+    switched = [b for b in d.branches if b.origin is not None]
+    assert sorted(b.label.rsplit(" ", 1)[1] for b in switched) == ["bp+", "bp-"]
+    for b in switched:
+        z = np.where(np.abs(b.branch.x_max[:, 2]) > np.abs(b.branch.x_min[:, 2]), b.branch.x_max[:, 2],
+                     b.branch.x_min[:, 2])
+        assert np.max(np.abs(z ** 2 - (b.speed - 0.5 - m0))) < 1e-8
+        assert b.origin["type"] == "BPC" and abs(b.origin["speed_m_s"] - (0.5 + m0)) < 1e-6
+    # the JSON lists them with their origin
+    assert any(br["origin"] and br["origin"]["type"] == "BPC" for br in d.to_dict()["branches"])

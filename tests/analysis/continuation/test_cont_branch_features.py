@@ -58,3 +58,41 @@ def test_state_and_parameter_scaling_keep_results():
     lpc = b.special("LPC")
     assert len(lpc) == 1 and abs(lpc[0].parameter + 0.25) < 1e-6
     assert lpc[0].info["scales"]["parameter"] == 0.5
+
+
+def test_branch_switching_at_a_branch_point_of_cycles():
+    """z' = (mu - m0) z - z^3 on the Hopf cycle: the branches through the BPC at mu = m0 carry
+    z = +-sqrt(mu - m0)."""
+    from analysis.continuation.branch_switching import branch_switch_starts
+
+    s = pitchfork_of_cycles()
+    h = locate_hopf(s, np.zeros(3), [0.1, 0.3, 2.0], 0, (-0.2, 0.2))
+    bpc = continue_cycles(s, h, bounds=(-1, 0.8), h_max=0.1).special("BPC")[0]
+    starts = branch_switch_starts(s, bpc)
+    assert len(starts) == 2
+    signs = []
+    for st in starts:
+        b = continue_cycles(s, st, bounds=(-1, 0.8), h_max=0.1)
+        z = np.where(np.abs(b.x_max[:, 2]) > np.abs(b.x_min[:, 2]), b.x_max[:, 2], b.x_min[:, 2])
+        assert b.parameter.min() > 0.3 and b.parameter.max() > 0.75
+        assert np.max(np.abs(z ** 2 - (b.parameter - 0.3))) < 1e-8
+        signs.append(np.sign(z[-1]))
+    assert sorted(signs) == [-1.0, 1.0]
+
+
+def test_branch_switching_at_period_doubling():
+    """mobius_pd: the doubled orbit (period 2T) has rho^2 + z^2 = mu / k for mu > 0."""
+    from analysis.continuation import cycle_from_samples
+    from analysis.continuation.branch_switching import branch_switch_starts
+    from continuation_systems import mobius_pd
+
+    s = mobius_pd()
+    k = 0.5
+    t = np.linspace(0, np.pi, 201)
+    guess = cycle_from_samples(t, np.array([np.cos(2 * t), np.sin(2 * t), 0 * t]), [-0.3, 1.0, 2.0, k], 0)
+    pd = continue_cycles(s, guess, bounds=(-1.0, 0.4), h_max=0.1).special("PD")[0]
+    (start,) = branch_switch_starts(s, pd)
+    b = continue_cycles(s, start, bounds=(-1.0, 0.4), h_max=0.1)
+    assert np.max(np.abs(b.period - 2 * np.pi)) < 1e-8              # twice T = pi
+    assert b.parameter.min() < 1e-3 and b.parameter.max() > 0.35
+    assert np.max(np.abs(b.amplitude[:, 2] ** 2 - b.parameter / k)) < 1e-8
