@@ -128,11 +128,12 @@ def plot_simulation(runs, path, title: str = "", growth_window_s: float | None =
     (top) steer angle from the kick over the first `growth_window_s` s: the growth;
     (middle) zoom on the settled cycle, the last `window_s` s (default 3 periods of the lowest of
     `frequencies_hz`, else 3 s), each run shifted to an upward zero crossing of its steer angle:
-    roll and yaw rate, steer and twist; (bottom) amplitude spectra of the last 40 %."""
+    roll and yaw rate, steer and twist, the lateral specific force at both accelerometers (rear-frame
+    IMU and head tube, each named with its body and position); (bottom) amplitude spectra of the last 40 %."""
     if not isinstance(runs, dict):
         runs = {"": runs}
-    fig, ax = new_figure(4, 1, (11, 12.5))
-    growth, rates, angles, spectra = ax[0, 0], ax[1, 0], ax[2, 0], ax[3, 0]
+    fig, ax = new_figure(5, 1, (11, 15.5))
+    growth, rates, angles, accel, spectra = ax[0, 0], ax[1, 0], ax[2, 0], ax[3, 0], ax[4, 0]
     f_low = min([f for f in frequencies_hz if f > 0], default=None)
     window_s = window_s or (3.0 / f_low if f_low else 3.0)
     shifts = []
@@ -153,6 +154,7 @@ def plot_simulation(runs, path, title: str = "", growth_window_s: float | None =
         rates.plot(tt, np.degrees(res.yaw_rate_rad_s[sel]), color="C2", label=f"{name}yaw rate", **style)
         angles.plot(tt, np.degrees(res.steer_rad[sel]), color="C0", label=f"{name}steer delta", **style)
         angles.plot(tt, np.degrees(res.beta_rad[sel]), color="C4", label=f"{name}twist beta", **style)
+        _accelerometers(accel, res, sel, tt, name, style)
         _spectra(spectra, res, name, style)
     if title:
         fig.suptitle(title)
@@ -162,11 +164,33 @@ def plot_simulation(runs, path, title: str = "", growth_window_s: float | None =
               title=f"(b) the settled cycle, the last {window_s:.2f} s: roll and yaw rate\n"
               "t0 = an upward zero crossing of the steer angle (" + "; ".join(shifts) + ")")
     angles.set(xlabel="t - t0 [s]", ylabel="[deg]", title="(c) the settled cycle: steer and twist")
+    accel.set(xlabel="t - t0 [s]", ylabel="[g]", title="(d) the settled cycle: lateral specific force at the "
+              "accelerometers (body, x, height above the road)")
     spectra.set(xlim=(0, 15), xlabel="frequency [Hz]", ylabel="amplitude", yscale="log",
-                title="(d) amplitude spectra of the last 40 % of each run")
-    for a in (growth, rates, angles, spectra):
+                title="(e) amplitude spectra of the last 40 % of each run")
+    for a in (growth, rates, angles, accel, spectra):
         legend_outside(a)
     return save_png(fig, path)
+
+
+ACCELEROMETER_COLOURS = {"imu": "C3", "head_tube": "C9"}
+
+
+def channel_label(channel: dict) -> str:
+    """'rear-frame IMU (rear frame, x = 0.763 m, height 0.843 m)': a channel of `SimulationResult.sensors`."""
+    return (f"{channel['name']} ({channel['body']}, x = {channel['x_m']:.3f} m, "
+            f"height {channel['height_m']:.3f} m)")
+
+
+def _accelerometers(a, res, sel, tt, name: str, style: dict) -> None:
+    """Both accelerometer channels of a run over the settled window, each named with its body and point."""
+    channels = getattr(res, "sensors", None) or {"imu": {"name": "IMU", "output": "lateral_acceleration_g"}}
+    for key, ch in channels.items():
+        y = res.outputs.get(ch["output"])
+        if y is None:
+            continue
+        label = channel_label(ch) if "body" in ch else ch["name"]
+        a.plot(tt, np.asarray(y)[sel], color=ACCELEROMETER_COLOURS.get(key, "k"), label=f"{name}{label}", **style)
 
 
 def _envelope(t, x, period_s: float):

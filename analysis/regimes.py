@@ -60,6 +60,9 @@ def steady_amplitudes(result, t_from_s: float) -> dict:
         "yaw_rate_deg_s": math.degrees(peak_to_peak_amplitude(result.yaw_rate_rad_s[sel])),
         "lateral_acceleration_g": peak_to_peak_amplitude(result.lateral_acceleration_g[sel]),
     }
+    head = result.outputs.get("head_tube_lateral_acceleration_g")
+    if head is not None:  # the second accelerometer (twist body), where the model has it
+        out["head_tube_lateral_acceleration_g"] = peak_to_peak_amplitude(np.asarray(head)[sel])
     return out
 
 

@@ -13,16 +13,33 @@ from bikes.parameters import Bike
 Y, PSI, PHI, DELTA, BETA = range(5)
 
 
+SENSOR_BODIES = ("rear frame", "twist body")
+# Output of each sensor channel (`bikes.result.OUTPUT_DOC`) and its name in JSON and legends.
+CHANNELS = {"imu": ("lateral_acceleration_g", "rear-frame IMU"),
+            "head_tube": ("head_tube_lateral_acceleration_g", "head tube")}
+
+
 @dataclass(frozen=True)
 class Sensor:
-    """An IMU fixed to the rear frame (benchmark axes, origin at the rear contact, z down).
+    """An accelerometer fixed to the rear frame (the IMU) or to the twist body (the head tube, which
+    moves with beta but not with the steer), in the symmetry plane (benchmark axes at q = 0, origin at
+    the rear contact, z down: z_m < 0 above the road).
 
-    The default sits on the top tube 5 cm behind the steer axis, 0.10 m above the beta axis
-    (Tomiati 2018, Figure 9: "on the horizontal tube of the rear frame near the steering axis")."""
+    The default IMU sits on the top tube 5 cm behind the steer axis, 0.10 m above the beta axis
+    (Tomiati 2018, Figure 9: "on the horizontal tube of the rear frame near the steering axis"); the
+    default head-tube sensor is the same point on the twist body (docs/calibration.md, "The head-tube
+    channel")."""
 
     x_m: float
     z_m: float
     body: str = "rear frame"
+
+    def __post_init__(self):
+        if self.body not in SENSOR_BODIES:
+            raise ValueError(f"sensor body must be one of {SENSOR_BODIES}, got {self.body!r}")
+        for name in ("x_m", "z_m"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"sensor {name} must be a finite position in m, got {getattr(self, name)!r}")
 
     @classmethod
     def default_for(cls, bike: Bike) -> "Sensor":
@@ -30,6 +47,56 @@ class Sensor:
         height = bike.frame_twist.axis_height_m + 0.10
         x_axis = g.wheelbase_m + g.trail_m - height * math.tan(g.steer_axis_tilt_rad)
         return cls(x_m=x_axis - 0.05, z_m=-height)
+
+    @classmethod
+    def head_tube_default_for(cls, bike: Bike) -> "Sensor":
+        """The IMU's point, carried by the twist body: the two channels differ only in the body."""
+        imu = cls.default_for(bike)
+        return cls(x_m=imu.x_m, z_m=imu.z_m, body="twist body")
+
+    def describe(self) -> str:
+        return f"{self.body} at x = {self.x_m:.3f} m, height {-self.z_m:.3f} m (benchmark axes)"
+
+    def to_dict(self) -> dict:
+        return {"body": self.body, "x_m": self.x_m, "z_m": self.z_m, "height_m": -self.z_m}
+
+
+def head_tube_sensor(bike: Bike, head_tube: Sensor | None) -> Sensor:
+    """The head-tube sensor: `head_tube` (on the twist body), or the default point."""
+    if head_tube is None:
+        return Sensor.head_tube_default_for(bike)
+    if head_tube.body != "twist body":
+        raise ValueError(f"head_tube sensor must be on the twist body, got {head_tube.body!r}")
+    return head_tube
+
+
+def beta_arm_m(bike: Bike, sensor: Sensor) -> float:
+    """Lateral velocity of a twist-body point per unit beta' (m/rad), linearised about q = 0: the beta
+    axis (direction (cos lam, 0, -sin lam), through the steer-axis point `frame_twist.axis_height_m`
+    above the road) crossed with the point's offset from it. 0 on the rear frame."""
+    if sensor.body == "rear frame":
+        return 0.0
+    g = bike.geometry
+    lam, h = g.steer_axis_tilt_rad, bike.frame_twist.axis_height_m
+    x_b = g.wheelbase_m + g.trail_m - h * math.tan(lam)
+    return -math.sin(lam) * (sensor.x_m - x_b) - math.cos(lam) * (sensor.z_m + h)
+
+
+def lateral_velocity_row(bike: Bike, sensor: Sensor) -> np.ndarray:
+    """Lateral velocity of the sensor point per q' = (y', psi', phi', delta', beta'), linearised."""
+    return np.array([1.0, sensor.x_m, -sensor.z_m, 0.0, beta_arm_m(bike, sensor)])
+
+
+def tilt_per_beta(bike: Bike, sensor: Sensor) -> float:
+    """Tilt of the sensor body's y axis towards the road per unit beta (its gravity term is -g tilt):
+    cos(lam) on the twist body, 0 on the rear frame."""
+    return math.cos(bike.geometry.steer_axis_tilt_rad) if sensor.body == "twist body" else 0.0
+
+
+def channel_descriptions(imu: Sensor, head_tube: Sensor) -> dict:
+    """{channel: {name, output, body, x_m, z_m, height_m}} of the two accelerometers of a model."""
+    return {key: {"name": name, "output": output, **sn.to_dict()}
+            for (key, (output, name)), sn in zip(CHANNELS.items(), (imu, head_tube))}
 
 
 def parameter_vector(bike: Bike, sensor: Sensor | None = None) -> np.ndarray:
@@ -74,6 +141,9 @@ class LinearMechanics:
     @classmethod
     def of(cls, bike: Bike, sensor: Sensor | None = None) -> "LinearMechanics":
         sensor = sensor or Sensor.default_for(bike)
+        if sensor.body != "rear frame":  # the derivation's sensor point is on the rear frame
+            raise ValueError(f"the IMU sensor must be on the rear frame, got {sensor.body!r} (a twist-body "
+                             "point is the head-tube channel: head_tube=)")
         terms = linear_terms(parameter_vector(bike, sensor))
         return cls(**terms, gravity_m_s2=bike.geometry.gravity_m_s2,
                    normal_loads_N=bike.static_normal_loads_N(), sensor=sensor)
@@ -124,4 +194,6 @@ def whipple_reduction(mech: LinearMechanics) -> WhippleMatrices:
     return WhippleMatrices(M=M_r, C1=C1, K0=K0_full[:, 2:], K2=K2_full[:, 2:], gravity_m_s2=mech.gravity_m_s2)
 
 
-__all__ = ["COORDINATES", "LinearMechanics", "Sensor", "WhippleMatrices", "parameter_vector", "whipple_reduction"]
+__all__ = ["CHANNELS", "COORDINATES", "LinearMechanics", "SENSOR_BODIES", "Sensor", "WhippleMatrices", "beta_arm_m",
+           "channel_descriptions", "head_tube_sensor", "lateral_velocity_row", "parameter_vector", "tilt_per_beta",
+           "whipple_reduction"]

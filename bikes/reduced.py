@@ -28,7 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bikes.linear import BETA, DELTA, LinearMechanics, Sensor
+from bikes.linear import (BETA, DELTA, LinearMechanics, Sensor, channel_descriptions, head_tube_sensor,
+                          lateral_velocity_row, tilt_per_beta)
 from bikes.parameters import Bike, BikeParameterError
 from bikes.reduced_states import DEFAULT_PERTURBATION, IDX, N_STATES, STATE_NAMES, initial_state
 from bikes.simulate import simulate_reduced
@@ -56,13 +57,15 @@ class ReducedBicycle:
     n = N_STATES
     name = "reduced-order ODE"
 
-    def __init__(self, bike: Bike, sensor: Sensor | None = None, camber_torque: bool = True, tyre=None):
+    def __init__(self, bike: Bike, sensor: Sensor | None = None, camber_torque: bool = True, tyre=None,
+                 head_tube: Sensor | None = None):
         if bike.rigid:
             raise BikeParameterError(
                 f"bike {bike.name!r}: frame_twist.stiffness (k_beta) is inf (rigid frame); the 12-state model "
                 "needs a finite k_beta > 0 N m/rad (e.g. --k-beta 4784.2), or use the Whipple reduction (--rigid)")
         self.bike = bike
         self.mech = LinearMechanics.of(bike, sensor)
+        self.head_tube = head_tube_sensor(bike, head_tube)
         self.tyre = tyre if tyre is not None else bike.tyres.make(camber_torque=camber_torque)
         from bikes._tyre_kernel import component_table
 
@@ -109,7 +112,7 @@ class ReducedBicycle:
     def with_parameters(self, **overrides) -> "ReducedBicycle":
         """A model of the same bicycle with parameters changed (see `Bike.with_overrides`)."""
         return ReducedBicycle(self.bike.with_overrides(overrides), self.mech.sensor,
-                              camber_torque=self.tyre.camber_torque)
+                              camber_torque=self.tyre.camber_torque, head_tube=self.head_tube)
 
     @property
     def k_beta_Nm_rad(self) -> float:
@@ -187,13 +190,16 @@ class ReducedBicycle:
         qdd = dX[0:5].copy()
         qdd[0] += v * X[1]  # y'' = v_y' + v psi'
         lateral_acc = (m.JS[0] @ qdd - g * X[5]) / g
+        # the head tube: the twist body's point, its y axis tilted by roll and by beta (cos(lam) per rad)
+        ht = self.head_tube
+        head_acc = (lateral_velocity_row(self.bike, ht) @ qdd - g * (X[5] + tilt_per_beta(self.bike, ht) * X[7])) / g
         zr, zf = s.normal_loads_N
         out = {name: X[i] for i, name in enumerate(STATE_NAMES)}
         out.update(
             speed_m_s=np.asarray(speed_m_s, float),
             Fy_rear_N=forces[0], Mz_rear_Nm=forces[1], Fy_front_N=forces[2], Mz_front_Nm=forces[3],
             Fz_rear_N=np.full(X.shape[1], zr), Fz_front_N=np.full(X.shape[1], zf),
-            lateral_acceleration_g=lateral_acc,
+            lateral_acceleration_g=lateral_acc, head_tube_lateral_acceleration_g=head_acc,
         )
         return out
 
@@ -201,6 +207,10 @@ class ReducedBicycle:
         sn = self.mech.sensor
         return (f"IMU on the {sn.body} at x = {sn.x_m:.3f} m, height {-sn.z_m:.3f} m (benchmark axes); "
                 "lateral specific force along the rear-frame y axis, gravity included")
+
+    def sensor_channels(self) -> dict:
+        """Both accelerometers, each with its body and position (`bikes.linear.channel_descriptions`)."""
+        return channel_descriptions(self.mech.sensor, self.head_tube)
 
     # ---- simulation ------------------------------------------------------------------------
     def simulate(self, speed, duration_s: float, initial: dict | None = None, **options):

@@ -25,6 +25,8 @@ OUTPUT_DOC = {
     "Mz_rear_Nm": "rear aligning torque", "Mz_front_Nm": "front aligning torque",
     "Fz_rear_N": "rear normal load", "Fz_front_N": "front normal load",
     "lateral_acceleration_g": "lateral specific force at the IMU (sensor y axis, gravity included), in g",
+    "head_tube_lateral_acceleration_g": "lateral specific force at the head-tube sensor (twist body, its y axis, "
+                                        "gravity included), in g",
 }
 
 
@@ -45,6 +47,8 @@ class SimulationResult:
     fall_time_s: float | None = None
     sensor: str = ""
     parameters: dict[str, Any] = field(default_factory=dict)
+    # the accelerometer channels: {"imu" | "head_tube": {name, output, body, x_m, z_m, height_m}}
+    sensors: dict[str, dict] = field(default_factory=dict)
 
     def __getattr__(self, name: str):
         outputs = self.__dict__.get("outputs", {})
@@ -71,4 +75,4 @@ class SimulationResult:
                                 status=self.status, message=self.message, model=self.model,
                                 states=None if self.states is None else self.states[:, keep],
                                 state_names=self.state_names, fall_time_s=self.fall_time_s,
-                                sensor=self.sensor, parameters=self.parameters)
+                                sensor=self.sensor, parameters=self.parameters, sensors=self.sensors)

@@ -30,6 +30,7 @@ optional, units are in the key names, SI):
 
     [sensor]                         # scenarios.sensors.SensorOptions
     x_m = 0.78                       # default: the bike's default sensor (top tube near the head tube)
+    head_tube_z_m = -0.80            # head-tube accelerometer on the twist body (default: the IMU's point)
     noise_lateral_g = 0.05
     roughness_rms_g = 0.3
     seed = 1
@@ -173,6 +174,14 @@ class Scenario:
         return Sensor(x_m=default.x_m if self.sensor.x_m is None else self.sensor.x_m,
                       z_m=default.z_m if self.sensor.z_m is None else self.sensor.z_m)
 
+    def head_tube_for(self, bike):
+        """The `bikes.linear.Sensor` (twist body) where the head-tube accelerometer sits on `bike`."""
+        from bikes.linear import Sensor
+
+        default = Sensor.head_tube_default_for(bike)
+        x, z = self.sensor.head_tube_x_m, self.sensor.head_tube_z_m
+        return Sensor(x_m=default.x_m if x is None else x, z_m=default.z_m if z is None else z, body="twist body")
+
     def make_model(self, model_kind: str = "reduced", bike=None):
         """The model of the bicycle, built with the scenario's IMU point (so that its lateral
         acceleration output is at that point exactly): "reduced" (`bikes.reduced.ReducedBicycle`)
@@ -181,12 +190,13 @@ class Scenario:
         if model_kind == "reduced":
             from bikes.reduced import ReducedBicycle
 
-            return ReducedBicycle(bike, sensor=self.sensor_for(bike))
+            return ReducedBicycle(bike, sensor=self.sensor_for(bike), head_tube=self.head_tube_for(bike))
         if model_kind == "multibody":
             from bikes.multibody import MultibodyBicycle
 
             try:
-                return MultibodyBicycle(bike, contact="tyre", sensor=self.sensor_for(bike))
+                return MultibodyBicycle(bike, contact="tyre", sensor=self.sensor_for(bike),
+                                        head_tube=self.head_tube_for(bike))
             except TypeError:  # a version without the sensor option: its output is shifted afterwards
                 return MultibodyBicycle(bike, contact="tyre")
         raise ValueError(f"model_kind must be 'reduced' or 'multibody', got {model_kind!r}")
@@ -447,7 +457,8 @@ def _sensor(ctx: _Ctx, data: Mapping) -> SensorOptions:
     sens = ctx.table(data, "sensor")
     ctx.keys(sens, "sensor", {f.name for f in dataclasses.fields(SensorOptions)})
     sensor_kwargs = {}
-    for key in ("x_m", "z_m", "noise_lateral_g", "noise_gyro_deg_s", "roughness_rms_g"):
+    for key in ("x_m", "z_m", "head_tube_x_m", "head_tube_z_m", "noise_lateral_g", "noise_gyro_deg_s",
+                "roughness_rms_g"):
         if key in sens:
             sensor_kwargs[key] = ctx.number(sens, "sensor", key)
     if "roughness_band_hz" in sens:

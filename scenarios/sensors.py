@@ -43,12 +43,15 @@ import numpy as np
 
 from scenarios.profiles import check_number
 
-NOISE, ROLL_NOISE, YAW_NOISE, ROUGHNESS = range(4)  # random stream numbers
+NOISE, ROLL_NOISE, YAW_NOISE, ROUGHNESS, HEAD_NOISE, HEAD_ROUGHNESS = range(6)  # random stream numbers
 
 
 @dataclass(frozen=True)
 class SensorOptions:
-    """Where the IMU sits and how imperfect it is. x_m / z_m None: the model's own sensor point."""
+    """Where the IMU (rear frame) and the head-tube accelerometer (twist body) sit, and how imperfect
+    they are. x_m / z_m None: the model's own IMU point; head_tube_x_m / head_tube_z_m None: the
+    default head-tube point (`bikes.linear.Sensor.head_tube_default_for`). Both accelerometers get
+    the same noise and roughness levels, from independent random streams."""
 
     x_m: float | None = None
     z_m: float | None = None
@@ -57,12 +60,16 @@ class SensorOptions:
     roughness_rms_g: float = 0.0
     roughness_band_hz: tuple[float, float] = (3.0, 40.0)
     seed: int = 0
+    head_tube_x_m: float | None = None
+    head_tube_z_m: float | None = None
 
     def __post_init__(self):
-        if self.x_m is not None:
-            check_number(self.x_m, "sensor.x_m", -1.0, 3.0, unit="m")
-        if self.z_m is not None:
-            check_number(self.z_m, "sensor.z_m", -2.5, 0.0, unit="m (z down: a point above the road is < 0)")
+        for prefix in ("", "head_tube_"):
+            if getattr(self, f"{prefix}x_m") is not None:
+                check_number(getattr(self, f"{prefix}x_m"), f"sensor.{prefix}x_m", -1.0, 3.0, unit="m")
+            if getattr(self, f"{prefix}z_m") is not None:
+                check_number(getattr(self, f"{prefix}z_m"), f"sensor.{prefix}z_m", -2.5, 0.0,
+                             unit="m (z down: a point above the road is < 0)")
         check_number(self.noise_lateral_g, "sensor.noise_lateral_g", 0.0, 10.0, unit="g")
         check_number(self.noise_gyro_deg_s, "sensor.noise_gyro_deg_s", 0.0, 1000.0, unit="deg/s")
         check_number(self.roughness_rms_g, "sensor.roughness_rms_g", 0.0, 10.0, unit="g")
@@ -82,7 +89,8 @@ class SensorOptions:
     def to_dict(self) -> dict:
         return {"x_m": self.x_m, "z_m": self.z_m, "noise_lateral_g": self.noise_lateral_g,
                 "noise_gyro_deg_s": self.noise_gyro_deg_s, "roughness_rms_g": self.roughness_rms_g,
-                "roughness_band_hz": list(self.roughness_band_hz), "seed": int(self.seed)}
+                "roughness_band_hz": list(self.roughness_band_hz), "seed": int(self.seed),
+                "head_tube_x_m": self.head_tube_x_m, "head_tube_z_m": self.head_tube_z_m}
 
 
 @dataclass
@@ -97,6 +105,9 @@ class ImuSignals:
     true_lateral_acceleration_g: np.ndarray  # at the mounting point, before noise and roughness
     position: str = ""
     options: SensorOptions = field(default_factory=SensorOptions)
+    # the second accelerometer, on the twist body (None: the model has none), with noise and roughness
+    head_tube_lateral_acceleration_g: np.ndarray | None = None
+    channels: dict = field(default_factory=dict)  # `SimulationResult.sensors`: body and point of each
 
     @property
     def sample_rate_hz(self) -> float:
@@ -104,7 +115,7 @@ class ImuSignals:
 
     def to_dict(self) -> dict:
         return {"position": self.position, "options": self.options.to_dict(), "n_samples": int(self.t_s.size),
-                "sample_rate_hz": self.sample_rate_hz}
+                "sample_rate_hz": self.sample_rate_hz, "channels": self.channels}
 
 
 def rng_for(seed: int, stream: int) -> np.random.Generator:
@@ -200,9 +211,23 @@ def imu_signals(result, options: SensorOptions | None = None, model_sensor=None,
     lat = true_acc + white_noise(n, opts.noise_lateral_g, opts.seed, NOISE)
     if opts.roughness_rms_g > 0:
         lat = lat + band_limited_noise(n, dt, opts.roughness_rms_g, opts.roughness_band_hz, opts.seed, ROUGHNESS)
+    head = _head_tube_channel(result, opts, n, dt)
     gyro = opts.noise_gyro_deg_s
     roll = np.degrees(np.asarray(result.roll_rate_rad_s, float)) + white_noise(n, gyro, opts.seed, ROLL_NOISE)
     yaw = np.degrees(np.asarray(result.yaw_rate_rad_s, float)) + white_noise(n, gyro, opts.seed, YAW_NOISE)
     return ImuSignals(t_s=t, speed_m_s=np.asarray(result.speed_m_s, float), lateral_acceleration_g=lat,
                       roll_rate_deg_s=roll, yaw_rate_deg_s=yaw, true_lateral_acceleration_g=true_acc,
-                      position=position, options=opts)
+                      position=position, options=opts, head_tube_lateral_acceleration_g=head,
+                      channels=dict(getattr(result, "sensors", None) or {}))
+
+
+def _head_tube_channel(result, opts: SensorOptions, n: int, dt_s: float) -> np.ndarray | None:
+    """The model's head-tube output with the options' noise and roughness (own random streams)."""
+    head = result.outputs.get("head_tube_lateral_acceleration_g")
+    if head is None:
+        return None
+    out = np.asarray(head, float) + white_noise(n, opts.noise_lateral_g, opts.seed, HEAD_NOISE)
+    if opts.roughness_rms_g > 0:
+        out = out + band_limited_noise(n, dt_s, opts.roughness_rms_g, opts.roughness_band_hz, opts.seed,
+                                       HEAD_ROUGHNESS)
+    return out

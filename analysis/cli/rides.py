@@ -41,8 +41,10 @@ def _write_outputs(ride, out: Path) -> list[str]:
     from analysis.rides import plot_ride
 
     sim, sig = ride.simulation, ride.signals
-    write_npz(out / "timeseries.npz", t_s=sim.t_s, **{k: np.asarray(v) for k, v in sim.outputs.items()},
-              imu_lateral_acceleration_g=sig.lateral_acceleration_g)
+    measured = {"imu_lateral_acceleration_g": sig.lateral_acceleration_g}
+    if sig.head_tube_lateral_acceleration_g is not None:
+        measured["imu_head_tube_lateral_acceleration_g"] = sig.head_tube_lateral_acceleration_g
+    write_npz(out / "timeseries.npz", t_s=sim.t_s, **{k: np.asarray(v) for k, v in sim.outputs.items()}, **measured)
     plot_ride(ride, out / "ride.png", title=f"{ride.scenario.name} ({ride.model_kind})")
     write_json(out / "summary.json", _summary(ride), indent=1)
     return ["timeseries.npz", "ride.png", "summary.json"]

@@ -30,7 +30,11 @@ def _print(res, reg, args) -> None:
     if reg.frequencies_hz:
         print("  frequencies: " + ", ".join(f"{f:.3f} Hz" for f in reg.frequencies_hz))
     for k, v in reg.amplitudes.items():
-        print(f"  {k:24s} {v:10.4f}")
+        print(f"  {k:32s} {v:10.4f}")
+    if res.sensors:
+        from analysis.plots import channel_label
+
+        print("  accelerometers: " + "; ".join(channel_label(ch) for ch in res.sensors.values()))
     if reg.phase_roll_vs_yaw_rate_deg is not None:
         print(f"  roll rate leads yaw rate by {reg.phase_roll_vs_yaw_rate_deg:.0f} deg")
     if args.plot:
@@ -48,7 +52,7 @@ def cmd_simulate(args) -> int:
            "frequencies_hz": list(reg.frequencies_hz),
            "amplitudes": {k: round(v, 6) for k, v in reg.amplitudes.items()},
            "phase_roll_vs_yaw_rate_deg": reg.phase_roll_vs_yaw_rate_deg,
-           "sensor": res.sensor, "model": res.model}
+           "sensor": res.sensor, "sensors": res.sensors, "model": res.model}
     if res.fall_time_s is not None:
         out["fall_time_s"] = res.fall_time_s
     if args.plot:

@@ -48,7 +48,8 @@ def run_record(model, speed, duration_s: float, initial: dict, factor: float = 1
            "wobble_frequency_hz": reg.wobble_frequency_hz,
            "amplitudes": {k: v / factor for k, v in reg.amplitudes.items()},
            "weave_growth_10_35_s_1_s": weave_envelope_growth(res), "tyre_saturation_factor": factor,
-           "wall_time_s": wall, "simulated_s": float(res.t_s[-1]) if res.t_s.size else 0.0}
+           "wall_time_s": wall, "simulated_s": float(res.t_s[-1]) if res.t_s.size else 0.0,
+           "sensors": res.sensors}
     if res.t_s.size:
         zf = res.Fz_front_N
         rec["front_normal_load_N"] = {"min": float(zf.min()), "max": float(zf.max())}

@@ -12,17 +12,23 @@ from analysis.rides.ride import RideResult
 
 
 def plot_ride(ride: RideResult, path, title: str = "", max_hz: float = 20.0) -> Path:
-    """Figure 9 analogue: (a) lateral acceleration with its wobble-band envelope and threshold,
+    """Figure 9 analogue: (a) lateral acceleration at the rear-frame IMU (with its wobble-band envelope
+    and threshold) and at the head tube, each named with its body and position,
     (b) spectrogram, (c) forward speed with the reference speeds (`ride.reference_speeds_m_s`, e.g.
     the model's own v_NS) as horizontal lines and the onset / stop of each wobble episode as
     triangles; every line and marker is in a legend, outside the axes."""
-    from analysis.plots import legend_outside
+    from analysis.plots import channel_label, legend_outside
 
     fig, ax = new_figure(3, 1, (11, 9), sharex=True)
     s, o = ride.signals, ride.onset
     a0, a1, a2 = ax[0, 0], ax[1, 0], ax[2, 0]
-    a0.plot(s.t_s, s.lateral_acceleration_g, lw=0.5, color="0.3", label="lateral acceleration")
-    a0.plot(o.t_s, o.envelope_g, lw=1.2, color="C3", label=f"envelope {o.band_hz[0]:g}-{o.band_hz[1]:g} Hz")
+    ch = s.channels
+    if s.head_tube_lateral_acceleration_g is not None:  # behind the IMU trace, which the onset reads
+        a0.plot(s.t_s, s.head_tube_lateral_acceleration_g, lw=0.5, color="C9", alpha=0.7,
+                label=channel_label(ch["head_tube"]) if "head_tube" in ch else "head tube")
+    a0.plot(s.t_s, s.lateral_acceleration_g, lw=0.5, color="0.3",
+            label=(channel_label(ch["imu"]) + ": onset detection") if "imu" in ch else "lateral acceleration")
+    a0.plot(o.t_s, o.envelope_g, lw=1.2, color="C3", label=f"IMU envelope {o.band_hz[0]:g}-{o.band_hz[1]:g} Hz")
     a0.axhline(o.threshold_g, ls=":", color="C3", lw=1, label=f"threshold {o.threshold_g:g} g")
     for k, e in enumerate(o.episodes):
         a0.axvspan(e.t_start_s, e.t_end_s if e.t_end_s is not None else s.t_s[-1], color="C3", alpha=0.08,

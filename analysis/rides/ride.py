@@ -42,13 +42,19 @@ class RideResult:
 
     def to_dict(self) -> dict:
         sim = self.simulation
+        head = self.signals.head_tube_lateral_acceleration_g
         return {"scenario": self.scenario.name, "origin": self.scenario.origin, "model": sim.model,
                 "model_kind": self.model_kind, "status": sim.status, "message": sim.message,
                 "fall_time_s": sim.fall_time_s, "duration_s": float(sim.t_s[-1]) if sim.t_s.size else 0.0,
                 "speed_range_m_s": [float(np.min(sim.speed_m_s)), float(np.max(sim.speed_m_s))],
                 "sensor": self.signals.position, "signals": self.signals.to_dict(),
                 "onset": self.onset.to_dict(), "reference_speeds_m_s": dict(self.reference_speeds_m_s),
-                "max_abs_lateral_acceleration_g": float(np.max(np.abs(self.signals.lateral_acceleration_g)))}
+                "max_abs_lateral_acceleration_g": float(np.max(np.abs(self.signals.lateral_acceleration_g))),
+                "sensors": self.signals.channels, "max_abs_head_tube_lateral_acceleration_g": _max_abs(head)}
+
+
+def _max_abs(x) -> float | None:
+    return None if x is None or np.size(x) == 0 else float(np.max(np.abs(x)))
 
 
 def run_scenario(scenario, model_kind: str = "reduced", reference_speeds_m_s: dict | None = None,
@@ -66,7 +72,9 @@ def run_scenario(scenario, model_kind: str = "reduced", reference_speeds_m_s: di
     # model that cannot take a sensor (then its own sensor, or the bike's default, is shifted).
     model_sensor = getattr(model, "sensor", None) or getattr(getattr(model, "mech", None), "sensor", None)
     target = sc.sensor_for(bike)
-    options = dataclasses.replace(sc.sensor, x_m=target.x_m, z_m=target.z_m)
+    head = sc.head_tube_for(bike)
+    options = dataclasses.replace(sc.sensor, x_m=target.x_m, z_m=target.z_m, head_tube_x_m=head.x_m,
+                                  head_tube_z_m=head.z_m)
     signals = imu_signals(res, options, model_sensor=model_sensor, bike=bike)
     if model_sensor is not None and (model_sensor.x_m, model_sensor.z_m) == (target.x_m, target.z_m):
         signals.position = res.sensor or signals.position

@@ -291,5 +291,15 @@ def add_sensors(mbs, model, h: Handles) -> None:
     h.sensors["imu"] = mbs.AddSensor(eii.SensorBody(bodyNumber=h.bodies["rear_frame"], localPosition=(_C @ imu).tolist(),
                                                     outputVariableType=OV.Acceleration, storeInternal=True,
                                                     writeToFile=False))
+    # the head tube moves with beta: on the twist body (its reference point is the beta-axis point),
+    # with that body's axes for the sensing direction; a rigid bike has no twist body
+    carrier = "rear_frame" if model.rigid else "twist"
+    head = np.array([model.head_tube.x_m, 0.0, model.head_tube.z_m]) - ref[carrier][0]
+    h.sensors["head_tube"] = mbs.AddSensor(eii.SensorBody(bodyNumber=h.bodies[carrier],
+                                                          localPosition=(_C @ head).tolist(),
+                                                          outputVariableType=OV.Acceleration, storeInternal=True,
+                                                          writeToFile=False))
+    if not model.rigid:
+        node("head_tube.R", h.nodes["twist"], OV.RotationMatrix)
     if h.relax_node is not None:
         node("tyre_states", h.relax_node, OV.Coordinates_t)

@@ -61,7 +61,7 @@ import numpy as np
 
 from bikes._progress import simulated_time_bar
 from bikes.kicks import KickSchedule
-from bikes.linear import Sensor
+from bikes.linear import Sensor, channel_descriptions, head_tube_sensor
 from bikes.multibody import build as mb_build
 from bikes.multibody import kinematics as kin
 from bikes.multibody import outputs as mo
@@ -137,7 +137,7 @@ class MultibodyBicycle:
     def __init__(self, bike: Bike, contact: str = "ideal", sensor: Sensor | None = None,
                  normal_load: str = "compliant", camber_torque: bool = True, tyre=None,
                  tyre_vertical_stiffness_N_m: float = TYRE_VERTICAL_STIFFNESS_N_M,
-                 tyre_vertical_damping_Ns_m: float = TYRE_VERTICAL_DAMPING_NS_M):
+                 tyre_vertical_damping_Ns_m: float = TYRE_VERTICAL_DAMPING_NS_M, head_tube: Sensor | None = None):
         if contact not in CONTACTS:
             raise ValueError(f"contact must be one of {CONTACTS}, got {contact!r}")
         if normal_load not in NORMAL_LOADS:
@@ -152,6 +152,9 @@ class MultibodyBicycle:
         self.contact = contact
         self.normal_load = normal_load
         self.sensor = sensor or Sensor.default_for(bike)
+        if self.sensor.body != "rear frame":
+            raise ValueError(f"the IMU sensor must be on the rear frame, got {self.sensor.body!r}")
+        self.head_tube = head_tube_sensor(bike, head_tube)
         self.geo = kin.Geometry.of(bike)
         self.tyre = tyre if tyre is not None else bike.tyres.make(camber_torque=camber_torque)
         self.name = f"exudyn multibody ({contact} contact)"
@@ -193,6 +196,14 @@ class MultibodyBicycle:
         sn = self.sensor
         return (f"IMU on the {sn.body} at x = {sn.x_m:.3f} m, height {-sn.z_m:.3f} m (benchmark axes); "
                 "lateral specific force along the rear-frame y axis, gravity included")
+
+    def sensor_channels(self) -> dict:
+        """Both accelerometers, each with its body and position (`bikes.linear.channel_descriptions`);
+        on a rigid bike (no twist body) the head-tube point is carried by the rear frame."""
+        out = channel_descriptions(self.sensor, self.head_tube)
+        if self.rigid:
+            out["head_tube"]["body"] = "rear frame"
+        return out
 
     # ------------------------------------------------------------------------------------------
     def initial_configuration(self, speed_m_s: float, initial: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -358,7 +369,7 @@ class MultibodyBicycle:
         outputs = {name: empty for name in OUTPUT_DOC}
         return SimulationResult(t_s=empty, outputs=outputs, status=FAILED, message=message, model=self.name,
                                 states=np.zeros((len(STATE_NAMES), 0)), state_names=STATE_NAMES,
-                                sensor=self.sensor_description(),
+                                sensor=self.sensor_description(), sensors=self.sensor_channels(),
                                 parameters={"bike": self.bike.name, "contact": self.contact, "initial": dict(initial)})
 
     def _initial_tyre_states(self, q0, u0, values, initial):
@@ -394,6 +405,7 @@ class MultibodyBicycle:
         return SimulationResult(
             t_s=t, outputs=outputs, status=status, message=message, model=self.name, states=states,
             state_names=STATE_NAMES, fall_time_s=fall_time, sensor=self.sensor_description(),
+            sensors=self.sensor_channels(),
             parameters={"bike": self.bike.name, "contact": self.contact, "normal_load": self.normal_load,
                         "k_beta_Nm_rad": self.bike.frame_twist.stiffness_Nm_rad,
                         "c_delta_Nms_rad": self.bike.steering.damper_Nms_rad,
@@ -440,7 +452,9 @@ class MultibodyBicycle:
             else:  # the (lagged) constraint forces or the tyre springs' loads the tyres used
                 loads = [rows["tyre_load"][:, 0], rows["tyre_load"][:, 1]]
         out.update(mo.tyre_outputs(rows, self.geo, self.tyre, tyres, loads))
-        out["lateral_acceleration_g"] = mo.lateral_acceleration_g(rows, self.bike.geometry.gravity_m_s2)
+        g = self.bike.geometry.gravity_m_s2
+        out["lateral_acceleration_g"] = mo.lateral_acceleration_g(rows, g)
+        out["head_tube_lateral_acceleration_g"] = mo.lateral_acceleration_g(rows, g, "head_tube")
         return out, np.vstack([out[name] for name in STATE_NAMES])
 
 

@@ -85,9 +85,11 @@ def tyre_outputs(rows: dict, geo: Geometry, tyre, tyre_states: bool, loads) -> d
     return out
 
 
-def lateral_acceleration_g(rows: dict, gravity_m_s2: float) -> np.ndarray:
-    """IMU: specific force along the rear frame's (right) y axis, in g."""
-    n = rows["rear_frame.R"].shape[0]
-    Yb = rows["rear_frame.R"].reshape(n, 3, 3)[:, :, 1]
-    f_spec = rows["imu"] - np.array([0.0, 0.0, -gravity_m_s2])
+def lateral_acceleration_g(rows: dict, gravity_m_s2: float, channel: str = "imu") -> np.ndarray:
+    """Specific force along the (right) y axis of the sensor's body, in g: "imu" (rear frame) or
+    "head_tube" (the twist body's axes in "head_tube.R"; the rear frame's on a rigid bike)."""
+    axes = rows.get(f"{channel}.R", rows["rear_frame.R"])
+    n = axes.shape[0]
+    Yb = axes.reshape(n, 3, 3)[:, :, 1]
+    f_spec = rows[channel] - np.array([0.0, 0.0, -gravity_m_s2])
     return -np.einsum("ij,ij->i", f_spec, Yb) / gravity_m_s2

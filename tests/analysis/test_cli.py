@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-AMPLITUDES = {"steer_deg", "beta_deg", "roll_rate_deg_s", "yaw_rate_deg_s", "lateral_acceleration_g"}
+AMPLITUDES = {"steer_deg", "beta_deg", "roll_rate_deg_s", "yaw_rate_deg_s", "lateral_acceleration_g",
+              "head_tube_lateral_acceleration_g"}
 REF = json.loads((Path(__file__).resolve().parents[1] / "data" / "meijaard2007_benchmark.json").read_text())
 
 
