@@ -11,17 +11,27 @@ the lateral specific force along the rear-frame y axis at the sensor point (x_S,
     lateral_acceleration_g = (a_y - g sin(phi)) / g
 
 with the derivatives by 4th-order differences of the model's outputs (`scenarios.sensors.derivative`).
+
+The head-tube channel (a point P of the twist body, which turns by beta about the beta axis) adds
+
+    + j_beta beta''  to a_y,   - g t_beta beta  to the gravity term
+
+with j_beta (lateral velocity of P per unit beta') and t_beta (tilt of the twist body's y axis towards the
+road per unit beta) taken from the exact kinematics of the multibody chain (`bikes.multibody.kinematics`),
+not from the formula the models use (`bikes.linear.beta_arm_m`, `tilt_per_beta`).
 """
 import numpy as np
 import pytest
 
 from bikes import load_bike
+from bikes.multibody import kinematics as kin
 from bikes.reduced import ReducedBicycle
 from scenarios.sensors import derivative, imu_signals
 
 SPEED_M_S = 10.0
 DURATION_S = 3.0
 KICK = {"roll_rate_rad_s": 0.02, "steer_rate_rad_s": 0.02}
+WOBBLE_SPEED_M_S = 15.0
 SETTLED_S = 0.5  # skip the first samples (one-sided difference stencils, the kick's first instant)
 
 
@@ -36,16 +46,32 @@ def reduced(bike):
     return model, model.simulate(SPEED_M_S, DURATION_S, initial=KICK)
 
 
-@pytest.fixture(scope="module")
-def multibody(bike):
+def _multibody_run(bike, speed_m_s):
     from bikes.multibody.model import MultibodyBicycle  # exudyn is a requirement: no skip
 
     model = MultibodyBicycle(bike, contact="tyre", normal_load="static")
     start = dict(KICK, yaw_rate_rad_s=0.0, lateral_velocity_m_s=0.0, slip_rear_rad=0.0, slip_front_rad=0.0,
                  camber_rear_rad=0.0, camber_front_rad=0.0)  # as the reduced model starts
-    res = model.simulate(SPEED_M_S, DURATION_S, initial=start)
+    res = model.simulate(speed_m_s, DURATION_S, initial=start)
     assert res.status == "completed", res.message
     return model, res
+
+
+@pytest.fixture(scope="module")
+def multibody(bike):
+    return _multibody_run(bike, SPEED_M_S)
+
+
+# 15 m/s: the wobble grows from the kick; the beta part is 30 % of the head-tube reading (5 % at 10 m/s)
+@pytest.fixture(scope="module")
+def reduced_15(bike):
+    model = ReducedBicycle(bike)
+    return model, model.simulate(WOBBLE_SPEED_M_S, DURATION_S, initial=KICK)
+
+
+@pytest.fixture(scope="module")
+def multibody_15(bike):
+    return _multibody_run(bike, WOBBLE_SPEED_M_S)
 
 
 def _reference_g(res, sensor, gravity_m_s2):
@@ -106,3 +132,96 @@ def test_the_two_models_read_the_same(reduced, multibody):
     for name in ("lateral_acceleration_g", "roll_rate_rad_s", "yaw_rate_rad_s"):
         a, b = red.outputs[name][:n][k], mb.outputs[name][:n][k]
         assert np.abs(a - b).max() <= 0.02 * np.abs(a).max(), (name, np.abs(a - b).max() / np.abs(a).max())
+
+
+# ---- the head-tube channel (twist body) ---------------------------------------------------------------
+def _twist_kinematics(bike, sensor):
+    """(j_beta m/rad, t_beta 1/rad) of a twist-body point from the multibody chain: the lateral velocity of
+    the point for a unit beta' and the down component of the twist body's y axis for a small beta."""
+    geo = kin.Geometry.of(bike)
+    q0 = np.zeros(kin.N_Q)
+    centre = kin.poses(geo, q0)["twist"][0]
+    u = np.zeros(kin.N_Q)
+    u[kin.BETA] = 1.0
+    v, w = kin.body_velocities(geo, q0, u)["twist"]
+    arm = (v + np.cross(w, np.array([sensor.x_m, 0.0, sensor.z_m]) - centre))[1]
+    q = q0.copy()
+    q[kin.BETA] = 1e-6
+    tilt = kin.poses(geo, q)["twist"][1][2, 1] / 1e-6
+    return float(arm), float(tilt)
+
+
+def _head_tube_reference_g(res, sensor, bike, speed_m_s):
+    """(the head-tube reading, its beta part: arm and gravity terms) from the motion (module doc)."""
+    arm, tilt = _twist_kinematics(bike, sensor)
+    t, o, g = res.t_s, res.outputs, bike.geometry.gravity_m_s2
+    a_y = (derivative(t, o["lateral_velocity_m_s"]) + speed_m_s * o["yaw_rate_rad_s"]
+           + sensor.x_m * derivative(t, o["yaw_rate_rad_s"]) - sensor.z_m * derivative(t, o["roll_rate_rad_s"]))
+    beta_part = (arm * derivative(t, o["beta_rate_rad_s"]) - g * tilt * o["beta_rad"]) / g
+    return (a_y - g * np.sin(o["roll_rad"])) / g + beta_part, beta_part, -tilt * o["beta_rad"]
+
+
+@pytest.mark.parametrize("which, rel", [("reduced", 1e-3), ("multibody", 1e-2)])
+def test_head_tube_against_the_motion(which, rel, request, bike):
+    """The whole head-tube reading at 10 m/s. Measured: 2.4e-4 (reduced), 1.5e-3 (multibody) of the largest
+    reading. (The beta gravity term is 1.1 % of it here: the next test checks the beta terms closely.)"""
+    model, res = request.getfixturevalue(which)
+    k = _window(res)
+    head = res.outputs["head_tube_lateral_acceleration_g"][k]
+    ref = _head_tube_reference_g(res, model.head_tube, bike, SPEED_M_S)[0][k]
+    assert model.head_tube.body == "twist body"
+    assert np.abs(head - ref).max() <= rel * np.abs(head).max(), np.abs(head - ref).max() / np.abs(head).max()
+
+
+@pytest.mark.parametrize("which", ["reduced_15", "multibody_15"])
+def test_head_tube_beta_terms_against_the_motion(which, request, bike):
+    """At its default point (the IMU's point, on the twist body) the head tube minus the IMU is the beta part
+    alone: j_beta beta'' - g t_beta beta. 15 m/s, 3 s: measured 1.9e-5 (reduced) and 4.8e-4 (multibody) of the
+    largest beta part; the gravity term is 3.3 % of it (dropping it fails), the arm term ~100 %."""
+    model, res = request.getfixturevalue(which)
+    imu = model.mech.sensor if which.startswith("reduced") else model.sensor
+    assert (model.head_tube.x_m, model.head_tube.z_m) == (imu.x_m, imu.z_m)
+    k = _window(res)
+    o = res.outputs
+    got = (o["head_tube_lateral_acceleration_g"] - o["lateral_acceleration_g"])[k]
+    _, ref, gravity = (x[k] for x in _head_tube_reference_g(res, model.head_tube, bike, WOBBLE_SPEED_M_S))
+    assert np.abs(gravity).max() > 0.02 * np.abs(got).max()  # the run tests the gravity term
+    assert np.abs(got - ref).max() <= 1e-2 * np.abs(got).max(), np.abs(got - ref).max() / np.abs(got).max()
+
+
+def test_the_two_models_read_the_same_head_tube(reduced, multibody, reduced_15, multibody_15):
+    """Same start, static loads, small amplitude. 10 m/s: the head-tube reading within 2 % of the largest
+    (measured 0.61 %); 15 m/s: its beta part (head tube minus IMU) within 5 % (measured 3.1 %: the wobble
+    grows from the kick at slightly different rates in the two models)."""
+    for (red_model, red), (mb_model, mb), tol, beta_part in ((reduced, multibody, 0.02, False),
+                                                           (reduced_15, multibody_15, 0.05, True)):
+        assert red_model.head_tube == mb_model.head_tube
+        n = min(red.t_s.size, mb.t_s.size)
+        k = _window(red)[:n]
+
+        def channel(res):
+            o = res.outputs
+            x = o["head_tube_lateral_acceleration_g"] - (o["lateral_acceleration_g"] if beta_part else 0.0)
+            return x[:n][k]
+
+        a, b = channel(red), channel(mb)
+        assert np.abs(a - b).max() <= tol * np.abs(a).max(), (beta_part, np.abs(a - b).max() / np.abs(a).max())
+
+
+def test_a_moved_head_tube_point_is_read_there(bike):
+    """A head-tube sensor elsewhere on the twist body (the fork crown, 0.678 m high, on the steer axis):
+    the reduced model's reading follows the exact kinematics' arm there (measured 2e-4)."""
+    from bikes.linear import Sensor
+
+    lam, g = bike.geometry.steer_axis_tilt_rad, bike.geometry
+    height = 0.678
+    crown = Sensor(x_m=g.wheelbase_m + g.trail_m - height * np.tan(lam), z_m=-height, body="twist body")
+    model = ReducedBicycle(bike, head_tube=crown)
+    res = model.simulate(WOBBLE_SPEED_M_S, DURATION_S, initial=KICK)
+    assert res.sensors["head_tube"]["height_m"] == pytest.approx(height)
+    k = _window(res)
+    head = res.outputs["head_tube_lateral_acceleration_g"][k]
+    ref = _head_tube_reference_g(res, crown, bike, WOBBLE_SPEED_M_S)[0][k]
+    assert np.abs(head - ref).max() <= 1e-3 * np.abs(head).max(), np.abs(head - ref).max() / np.abs(head).max()
+    with pytest.raises(ValueError, match="twist body"):
+        ReducedBicycle(bike, head_tube=Sensor(x_m=crown.x_m, z_m=crown.z_m))
