@@ -35,7 +35,7 @@ class _Recorded:
         if s is None:
             return None if kind == "reduced" else (
                 f"{NOT_COMPUTED} (--full)" if self.ran_multibody else f"{NOT_COMPUTED} (no multibody runs)")
-        value = s["amplitudes"].get(key) if key == "lateral_acceleration_g" else s.get(key)
+        value = s["amplitudes"].get(key) if key.endswith("lateral_acceleration_g") else s.get(key)
         return f(value)
 
     def mb_hopf_value(self, mode, key="speed_m_s"):
@@ -87,6 +87,9 @@ def _predicted_rows(r: _Recorded) -> list[tuple]:
         ("lateral acceleration at 15 m/s [g] (paper: at the head tube; ours: the rear-frame IMU)",
          tuple(lat), r.sim("reduced", 15.0, "lateral_acceleration_g"),
          r.sim("multibody", 15.0, "lateral_acceleration_g"), None),
+        ("lateral acceleration at 15 m/s at the head tube [g] (ours: the IMU's point on the twist body, moving "
+         "with beta)", tuple(lat), r.sim("reduced", 15.0, "head_tube_lateral_acceleration_g"),
+         r.sim("multibody", 15.0, "head_tube_lateral_acceleration_g"), None),
         ("wobble onset on a 0.1 m/s^2 ramp from 13 m/s [m/s] (paper: near NS wobble on the road)",
          PAPER["NS_wobble_m_s"], NOT_COMPUTED if onset is None else onset.get("reduced"),
          NOT_COMPUTED if onset is None else onset.get("multibody"), 0.2),

@@ -64,8 +64,11 @@ def _fig7(r):
     v, why = _simulation_verdict(r, 15.0, "wobble_frequency_hz", PAPER["wobble_hz_15"], 180.0)
     s = _sim(r, "reduced", 15.0)
     lat = None if s is None else s["amplitudes"].get("lateral_acceleration_g")
+    head = None if s is None else s["amplitudes"].get("head_tube_lateral_acceleration_g")
     if lat is not None:
-        why += f"; lateral acceleration {lat:.2f} g at the rear-frame IMU (paper 5-10 g at the head tube)"
+        why += (f"; lateral acceleration {lat:.2f} g at the rear-frame IMU"
+                + ("" if head is None else f", {head:.2f} g at the head tube (twist body)")
+                + " (paper 5-10 g at the head tube)")
     return _cycle(r, 15.0, "wobble_frequency_hz"), v, why
 
 
@@ -139,7 +142,9 @@ FIGURES = (
           "yaw rate larger", _fig7,
      (CAL + "test_regimes_at_the_paper_speeds", CAL + "test_wobble_at_15_has_yaw_rate_larger_than_roll_rate",
       CAL + "test_wobble_at_15_roll_and_yaw_rate_in_antiphase (strict xfail)",
-      CAL + "test_lateral_acceleration_during_wobble_5_to_10_g (strict xfail)")),
+      CAL + "test_lateral_acceleration_during_wobble_5_to_10_g (strict xfail)",
+      "tests/analysis/test_sensor_points.py::test_some_head_tube_point_reads_5_to_10_g_during_wobble (strict xfail)",
+      "tests/scenarios/test_sensor_channels.py::test_head_tube_against_the_motion")),
     ("8", f"one-parameter diagram at k_beta = 4784.2 N m/rad: H wobble {PAPER['H_wobble_m_s']:g}, H weave "
           f"{PAPER['H_weave_m_s']:g}, NS wobble {PAPER['NS_wobble_m_s']:g}, NS weave {PAPER['NS_weave_m_s']:g}, "
           f"LPC weave {PAPER['LPC_weave_m_s']:g} m/s", _fig8,

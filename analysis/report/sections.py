@@ -128,7 +128,7 @@ REDUCED_SETTLE_S = 500.0
 # amplitude after 28 s at 13.5 m/s, 78 s at 14.1 m/s, 16 s at 15 m/s).
 GROWTH_WINDOW_S = {13.5: 60.0, 14.1: 150.0, 15.0: 40.0}
 SIM_HEADER = ["speed [m/s]", "model", "regime (paper)", "frequencies [Hz]", "steer [deg]", "beta [deg]",
-              "roll rate [deg/s]", "yaw rate [deg/s]", "lat. acc. [g]", "roll vs yaw phase [deg]"]
+              "roll rate [deg/s]", "yaw rate [deg/s]", "lat. acc. [g]", "head tube [g]", "roll vs yaw phase [deg]"]
 
 
 def _runs(ctx: Context) -> dict:
@@ -159,7 +159,18 @@ def _record(res, reg, run_s) -> dict:
             "frequencies_hz": list(reg.frequencies_hz), "amplitudes": reg.amplitudes,
             "phase_roll_vs_yaw_rate_deg": reg.phase_roll_vs_yaw_rate_deg,
             "weave_frequency_hz": reg.weave_frequency_hz, "wobble_frequency_hz": reg.wobble_frequency_hz,
-            "duration_s": run_s, "regime_message": reg.message}
+            "duration_s": run_s, "regime_message": reg.message, "sensors": res.sensors}
+
+
+def _accelerometers_text(channels: dict) -> str:
+    """The two accelerometer columns of the table, each with its body and point."""
+    from analysis.plots import channel_label
+
+    imu, head = channels["imu"], channels["head_tube"]
+    return (f" Lateral acceleration (half peak-to-peak, gravity included): 'lat. acc.' is the {channel_label(imu)}, "
+            f"'head tube' the {channel_label(head)}: the same point carried by the twist body, so it also feels "
+            "beta, the lumped lateral compliance of the frame at the head tube (docs/calibration.md, 'The "
+            "head-tube channel').")
 
 
 def section_simulations(ctx: Context) -> Section:
@@ -183,7 +194,8 @@ def section_simulations(ctx: Context) -> Section:
             rows.append([f"{v}", kind, f"{reg.regime} ({PAPER['regime'][v]})",
                          ", ".join(f"{f:.3f}" for f in reg.frequencies_hz) or "-",
                          *(fmt(a.get(k), 3) for k in ("steer_deg", "beta_deg", "roll_rate_deg_s", "yaw_rate_deg_s")),
-                         fmt(a.get("lateral_acceleration_g"), 2), fmt(reg.phase_roll_vs_yaw_rate_deg, 0)])
+                         fmt(a.get("lateral_acceleration_g"), 2), fmt(a.get("head_tube_lateral_acceleration_g"), 2),
+                         fmt(reg.phase_roll_vs_yaw_rate_deg, 0)])
             sims[f"{kind}_{v}"] = _record(res, reg, run_s)
             if reg.message:
                 notes.append(f"{kind} at {v} m/s after {run_s:g} s: {reg.message}.")
@@ -206,6 +218,7 @@ def section_simulations(ctx: Context) -> Section:
     return Section("Time simulations (paper Figures 5-7)", f"{lengths}, from a small roll- and steer-rate kick; "
                    "amplitudes over the last 40 %. Each figure: the growth from the kick, a zoom on the settled "
                    f"cycle and the spectra, both models on the same axes. Sensor: {ctx.model.sensor_description()}."
+                   + _accelerometers_text(ctx.model.sensor_channels())
                    + "".join(" " + n for n in notes), rows, figs)
 
 
