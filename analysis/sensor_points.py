@@ -79,10 +79,13 @@ def candidate_points(bike: Bike) -> list[Point]:
 def beta_arm_m(bike: Bike, point: Point) -> tuple[float, float]:
     """(j_beta, j_delta): lateral velocity of the point per unit beta' and delta' (m/rad; 0 where the
     point's body does not take part in that rotation)."""
+    from bikes.linear import Sensor, beta_arm_m as twist_arm_m
+
     g = bike.geometry
     lam, h = g.steer_axis_tilt_rad, bike.frame_twist.axis_height_m
     dx, dz = point.x_m - steer_axis_x_m(bike, h), point.z_m + h
-    j_beta = -math.sin(lam) * dx - math.cos(lam) * dz if point.body != "rear frame" else 0.0
+    # beta turns the twist body and the front frame alike: the models' own arm (bikes.linear)
+    j_beta = twist_arm_m(bike, Sensor(point.x_m, point.z_m, body="twist body")) if point.body != "rear frame" else 0.0
     j_delta = math.cos(lam) * dx - math.sin(lam) * dz if point.body == "front frame" else 0.0
     return j_beta, j_delta
 

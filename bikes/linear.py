@@ -54,9 +54,6 @@ class Sensor:
         imu = cls.default_for(bike)
         return cls(x_m=imu.x_m, z_m=imu.z_m, body="twist body")
 
-    def describe(self) -> str:
-        return f"{self.body} at x = {self.x_m:.3f} m, height {-self.z_m:.3f} m (benchmark axes)"
-
     def to_dict(self) -> dict:
         return {"body": self.body, "x_m": self.x_m, "z_m": self.z_m, "height_m": -self.z_m}
 

@@ -167,10 +167,9 @@ def _accelerometers_text(channels: dict) -> str:
     from analysis.plots import channel_label
 
     imu, head = channels["imu"], channels["head_tube"]
-    return (f" Lateral acceleration (half peak-to-peak, gravity included): 'lat. acc.' is the {channel_label(imu)}, "
-            f"'head tube' the {channel_label(head)}: the same point carried by the twist body, so it also feels "
-            "beta, the lumped lateral compliance of the frame at the head tube (docs/calibration.md, 'The "
-            "head-tube channel').")
+    return (f" Lateral acceleration (half peak-to-peak, gravity included): 'lat. acc.': {channel_label(imu)}; "
+            f"'head tube': {channel_label(head)}, the body that moves with beta, the lumped lateral compliance "
+            "of the frame at the head tube (docs/calibration.md, 'The head-tube channel').")
 
 
 def section_simulations(ctx: Context) -> Section:

@@ -193,6 +193,21 @@ def test_schema_rejects_a_broken_results_file(quick_report):
             jsonschema.validate(broken, schema)
 
 
+def test_both_accelerometers_are_reported_with_their_bodies(quick_report):
+    """The simulation table has the rear-frame IMU and the head-tube columns, the section names both bodies and
+    points, and the comparison has a head-tube row read from the same 15 m/s run (issue 18.2)."""
+    results = json.loads((quick_report / "results.json").read_text())
+    md = (quick_report / "report.md").read_text()
+    section = md.split("## Time simulations")[1].split("\n## ")[0]
+    assert "| lat. acc. [g] | head tube [g] |" in section
+    assert "rear-frame IMU (rear frame, x = " in section and "head tube (twist body, x = " in section
+    sim = results["simulations"]["reduced_15.0"]
+    assert {ch["body"] for ch in sim["sensors"].values()} == {"rear frame", "twist body"}
+    rows = {r["quantity"]: r for r in results["comparison"]}
+    head = next(r for q, r in rows.items() if q.startswith("lateral acceleration at 15 m/s at the head tube"))
+    assert head["reduced"] == pytest.approx(sim["amplitudes"]["head_tube_lateral_acceleration_g"])
+
+
 def test_model_columns_are_computed_and_verdicts_honest(quick_report):
     """No model number is the paper's number, and every verdict follows from the numbers and the
     stated tolerance (a model with no such point never 'agrees')."""
