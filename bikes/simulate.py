@@ -13,7 +13,6 @@ so that a fall ends it cleanly with its time.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
@@ -26,9 +25,6 @@ from bikes.reduced_states import DEFAULT_PERTURBATION, STATE_NAMES, initial_stat
 from bikes.kicks import KickSchedule
 from bikes.result import COMPLETED, FAILED, FELL, SimulationResult
 from bikes.speed import as_profile
-
-if TYPE_CHECKING:
-    from bikes.reduced import ReducedBicycle
 
 # Tyre time constants below this make the relaxation states stiff: use the implicit-capable LSODA.
 STIFF_TIME_CONSTANT_S = 2e-3
@@ -79,12 +75,13 @@ def _speed_table(profile, duration_s: float, dt_s: float = 0.01):
     return t, v
 
 
-def simulate_reduced(model: ReducedBicycle, speed, duration_s: float, initial: dict | None = None,
+def simulate_reduced(model, speed, duration_s: float, initial: dict | None = None,
                      output_step_s: float = 0.002, rtol: float = 1e-8, atol: float = 1e-10,
                      chunk_s: float = 1.0, roll_limit_rad: float = ROLL_LIMIT_RAD,
                      method: str = "auto", kicks: KickSchedule | None = None,
                      progress: bool = False) -> SimulationResult:
-    """Simulate `model` for `duration_s` s at `speed` (m/s or a speed profile) from `initial`
+    """Simulate `model` (a bikes.reduced.ReducedBicycle) for `duration_s` s at `speed` (m/s or a speed
+    profile) from `initial`
     ({state name: value}, default a small roll- and steer-rate kick). Outputs every `output_step_s`.
     `method`: "auto", "DOP853" (compiled explicit) or "LSODA" (scipy, stiff-capable).
     `kicks`: state increments at scheduled times (multiples of `output_step_s`); the integrator
@@ -164,7 +161,7 @@ def _kick_samples(kicks: KickSchedule | None, output_step_s: float, n_out: int) 
     return {k: (i_state, dv) for k, dv in kicks.steps(output_step_s) if 0 < k < n_out - 1}
 
 
-def _choose_method(model: ReducedBicycle, v_tab: np.ndarray, method: str) -> str:
+def _choose_method(model, v_tab: np.ndarray, method: str) -> str:
     if method not in ("auto", "DOP853", "LSODA"):
         raise ValueError(f"method must be 'auto', 'DOP853' or 'LSODA', got {method!r}")
     if method == "DOP853" and not _integrator.available():

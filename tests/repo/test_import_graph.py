@@ -16,7 +16,6 @@ ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = ("tyres", "bikes", "scenarios", "analysis")  # lowest first
 CLI = "analysis.cli"
 # helper B's cycle (bikes.reduced <-> bikes.simulate); the only one allowed until it is removed
-KNOWN_CYCLE = frozenset({"bikes.reduced", "bikes.simulate"})
 
 
 def _module_name(path: Path) -> str:
@@ -136,14 +135,6 @@ def test_only_the_cli_imports_argparse():
     assert not bad, f"modules outside {CLI} importing argparse: {bad}"
 
 
-def test_the_only_import_cycle_is_the_known_one():
-    """Every cycle there is must be helper B's bikes.reduced <-> bikes.simulate (none once it is gone)."""
-    other = [sorted(c) for c in _cycles(_graph()) if c != KNOWN_CYCLE]
-    assert not other, f"import cycles: {other}"
-
-
-@pytest.mark.xfail(strict=True, reason="bikes.reduced <-> bikes.simulate, removed on the multibody branch; "
-                                       "drop this mark when that branch is merged")
 def test_no_import_cycles():
     cycles = [sorted(c) for c in _cycles(_graph())]
     assert not cycles, f"import cycles: {cycles}"
