@@ -24,6 +24,7 @@ import numpy as np
 
 from bikes._io import atomic_write_text
 from bikes.parameters import Bike
+from bikes.status import COMPLETED
 
 WEAVE_RUN_S, WOBBLE_RUN_S = 500.0, 200.0
 _KICK = {"roll_rate_rad_s": 0.05, "steer_rate_rad_s": 0.2}
@@ -59,7 +60,7 @@ def _cycle(model, speed_m_s: float, duration_s: float, signal: str) -> dict:
     reg = classify(res)
     late = res.t_s >= 0.6 * duration_s
     t = res.t_s[late]
-    f = mean_frequency_hz(t, res.outputs[signal][late]) if res.status == "completed" else None
+    f = mean_frequency_hz(t, res.outputs[signal][late]) if res.status == COMPLETED else None
     phase = None if f is None else phase_lead_deg(t, res.roll_rate_rad_s[late], res.yaw_rate_rad_s[late], f)
     return {"regime": reg.regime, "frequency_hz": f, "phase_roll_vs_yaw_deg": phase,
             "amplitudes": dict(reg.amplitudes)}

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-COMPLETED, FELL, FAILED = "completed", "fell", "failed"
+from bikes.status import COMPLETED, FAILED, FELL  # noqa: F401  (re-exported: models import them from here)
 
 # Outputs every model provides (name -> meaning); units are in the names.
 OUTPUT_DOC = {

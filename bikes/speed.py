@@ -41,7 +41,9 @@ class ConstantSpeed:
 
 @dataclass(frozen=True)
 class LinearRamp:
-    """Speed `start_m_s` until `t_start_s`, then changing at `rate_m_s2` until it reaches `end_m_s`."""
+    """The one ramp type: speed `start_m_s` until `t_start_s`, then changing at `rate_m_s2` (a
+    magnitude, m/s^2) until it reaches `end_m_s`, held afterwards. The acceleration is
+    right-continuous (0 from the moment the end speed is reached)."""
 
     start_m_s: float
     end_m_s: float
@@ -49,24 +51,41 @@ class LinearRamp:
     t_start_s: float = 0.0
 
     def __post_init__(self):
-        _check_speed(self.start_m_s, "start_m_s")
-        _check_speed(self.end_m_s, "end_m_s")
-        if not math.isfinite(self.rate_m_s2) or self.rate_m_s2 <= 0:
-            raise ValueError(f"rate_m_s2 must be a finite magnitude > 0 m/s^2, got {self.rate_m_s2!r}")
+        from bikes.physical_ranges import MAX_ACCELERATION_M_S2, MAX_SPEED_M_S
+
+        for name in ("start_m_s", "end_m_s"):
+            value = float(getattr(self, name))
+            if not (math.isfinite(value) and 0 < value <= MAX_SPEED_M_S):
+                raise ValueError(f"{name} must be a finite number in (0, {MAX_SPEED_M_S:g}] m/s, got {value!r}")
+        if not (math.isfinite(self.rate_m_s2) and 0 < self.rate_m_s2 <= MAX_ACCELERATION_M_S2):
+            raise ValueError(f"acceleration_m_s2 must be a finite number in (0, {MAX_ACCELERATION_M_S2:g}] m/s^2, "
+                             f"got {self.rate_m_s2!r}")
+        if not (math.isfinite(self.t_start_s) and self.t_start_s >= 0):
+            raise ValueError(f"t_start_s must be a finite time >= 0 s, got {self.t_start_s!r}")
+
+    @property
+    def ramp_duration_s(self) -> float:
+        """Length of the ramp itself (s)."""
+        return abs(self.end_m_s - self.start_m_s) / self.rate_m_s2
 
     @property
     def duration_s(self) -> float:
-        return abs(self.end_m_s - self.start_m_s) / self.rate_m_s2
+        """Time at which the end speed is reached (s); the profile is constant afterwards."""
+        return self.t_start_s + self.ramp_duration_s
 
     def speed_m_s(self, t_s: float) -> float:
-        tau = min(max(t_s - self.t_start_s, 0.0), self.duration_s)
+        tau = min(max(t_s - self.t_start_s, 0.0), self.ramp_duration_s)
         return self.start_m_s + math.copysign(self.rate_m_s2 * tau, self.end_m_s - self.start_m_s)
 
     def acceleration_m_s2(self, t_s: float) -> float:
         tau = t_s - self.t_start_s
-        if tau < 0 or tau > self.duration_s:
+        if tau < 0 or tau >= self.ramp_duration_s:
             return 0.0
         return math.copysign(self.rate_m_s2, self.end_m_s - self.start_m_s)
+
+    def to_dict(self) -> dict:
+        return {"kind": "ramp", "start_m_s": self.start_m_s, "end_m_s": self.end_m_s,
+                "acceleration_m_s2": self.rate_m_s2, "t_start_s": self.t_start_s}
 
 
 def as_profile(speed) -> SpeedProfile:

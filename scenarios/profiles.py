@@ -178,17 +178,12 @@ def constant(speed_m_s: float) -> ConstantSpeed:
     return ConstantSpeed(_speed(speed_m_s, "speed_m_s"))
 
 
-def ramp(start_m_s: float, end_m_s: float, acceleration_m_s2: float, t_start_s: float = 0.0) -> PiecewiseLinear:
-    """Hold `start_m_s` until `t_start_s`, then change at |`acceleration_m_s2`| to `end_m_s` and hold.
-    Up if end > start, down if end < start (the acceleration is given as a magnitude)."""
-    v0, v1 = _speed(start_m_s, "start_m_s"), _speed(end_m_s, "end_m_s")
-    a = _accel(acceleration_m_s2, "acceleration_m_s2")
-    t0 = _time(t_start_s, "t_start_s")
-    t1 = t0 + abs(v1 - v0) / a
-    knots_t, knots_v = ([0.0] if t0 > 0 else []) + [t0, t1], ([v0] if t0 > 0 else []) + [v0, v1]
-    if t1 == t0:
-        knots_t, knots_v = [t0], [v0]
-    return PiecewiseLinear(knots_t, knots_v, label=f"ramp {v0:g} -> {v1:g} m/s at {a:g} m/s^2")
+def ramp(start_m_s: float, end_m_s: float, acceleration_m_s2: float, t_start_s: float = 0.0) -> LinearRamp:
+    """Hold `start_m_s` until `t_start_s`, then change at |`acceleration_m_s2`| to `end_m_s` and hold
+    (`bikes.speed.LinearRamp`, the one ramp type). Up if end > start, down if end < start (the
+    acceleration is given as a magnitude)."""
+    return LinearRamp(_speed(start_m_s, "start_m_s"), _speed(end_m_s, "end_m_s"),
+                      _accel(acceleration_m_s2, "acceleration_m_s2"), _time(t_start_s, "t_start_s"))
 
 
 def there_and_back(start_m_s: float, turn_m_s: float, acceleration_m_s2: float, hold_s: float = 0.0,

@@ -1,13 +1,13 @@
 """Helpers shared by the bifurcation diagrams: model input, parameter vectors, labels, files."""
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
-from analysis.continuation.results import to_jsonable
+from analysis import json_data
+from bikes.atomic_files import write_npz
 
 # Parameter positions in the bicycle's continuation parameter vector (bikes.reduced.PARAMETERS).
 IV, IK, IC = 0, 1, 2
@@ -89,24 +89,14 @@ def check_range(name: str, values, lo: float = -math.inf, hi: float = math.inf, 
 
 
 def write_json(path, data: dict) -> Path:
-    from bikes._io import atomic_write_text
-
-    path = Path(path)
-    atomic_write_text(path, json.dumps(to_jsonable(data), indent=1, allow_nan=True))
-    return path
+    """`data` as an atomic JSON file (`analysis.json_data`, unknown objects as their text)."""
+    return json_data.write_json(path, data, default=str)
 
 
 def save_npz(path, arrays: dict, meta: dict) -> Path:
-    """Compressed NPZ with the arrays and a JSON metadata string ``meta_json``."""
-    import io
-
-    from bikes._io import atomic_write_bytes
-
-    buf = io.BytesIO()
+    """Compressed NPZ (written atomically) with the arrays and a JSON metadata string ``meta_json``."""
     arrays = {k: np.asarray(v) for k, v in arrays.items() if v is not None}
-    np.savez_compressed(buf, meta_json=np.array(json.dumps(to_jsonable(meta))), **arrays)
-    atomic_write_bytes(Path(path), buf.getvalue())
-    return Path(path)
+    return write_npz(path, compressed=True, meta_json=np.array(json_data.dumps(meta, default=str)), **arrays)
 
 
 def sidecar_paths(figure_path) -> tuple[Path, Path]:

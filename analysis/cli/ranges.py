@@ -58,7 +58,8 @@ class Grid:
     @property
     def count(self) -> float:
         """Number of points (a float: inf for an absurd grid, compared with the cap before use)."""
-        return math.floor((self.stop - self.start) / self.step + 1e-9) + 1.0
+        ratio = (self.stop - self.start) / self.step
+        return math.floor(ratio + 1e-9) + 1.0 if math.isfinite(ratio) else math.inf
 
     def values(self) -> list[float]:
         return [round(self.start + self.step * k, 12) for k in range(int(self.count))]
@@ -100,7 +101,8 @@ def parse_grid(text: str, field: str, default_step: float | None = None, max_poi
         raise UsageError(field, f"malformed range {text!r}", f"expected {form} with STOP >= START and STEP > 0")
     grid = Grid(*parts)
     if not grid.count <= max_points:
-        raise UsageError(field, f"{text!r} has {grid.count:.3g} points", f"at most {max_points} (the option's cap)")
+        count = f"{grid.count:.3g}" if math.isfinite(grid.count) else "too many"
+        raise UsageError(field, f"{text!r} has {count} points", f"at most {max_points} (the option's cap)")
     return grid
 
 

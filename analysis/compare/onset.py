@@ -68,7 +68,7 @@ def compare_onset(bike, ramp: LinearRamp = DEFAULT_RAMP, normal_load: str = DEFA
     from bikes.reduced import ReducedBicycle
 
     kick = PERTURBATION if perturbation is None else perturbation
-    duration = ramp.t_start_s + ramp.duration_s + RAMP_HOLD_S
+    duration = ramp.duration_s + RAMP_HOLD_S
     out = {"ramp": {"start_m_s": ramp.start_m_s, "end_m_s": ramp.end_m_s, "rate_m_s2": ramp.rate_m_s2,
                     "hold_s": RAMP_HOLD_S}, "band_hz": list(ONSET_BAND_HZ), "runs": {}}
 
@@ -77,7 +77,7 @@ def compare_onset(bike, ramp: LinearRamp = DEFAULT_RAMP, normal_load: str = DEFA
         t0 = time.perf_counter()
         res = model.simulate(ramp, duration, initial=common_initial({k: x * scale for k, x in kick.items()}),
                              output_step_s=0.005)
-        quarter, three_quarters = (ramp.t_start_s + f * ramp.duration_s for f in (0.25, 0.75))
+        quarter, three_quarters = (ramp.t_start_s + f * ramp.ramp_duration_s for f in (0.25, 0.75))
         mid = (res.t_s >= quarter) & (res.t_s <= three_quarters)
         out["runs"][key] = {"wall_time_s": time.perf_counter() - t0, "kick_scale": scale,
                             "onsets": [wobble_onset(res, ramp, th * scale) for th in thresholds_deg],

@@ -1,7 +1,7 @@
 """Result objects (dataclasses with arrays) returned by the continuation engine."""
 from __future__ import annotations
 
-import json
+from analysis.json_data import dumps, to_json_data
 from dataclasses import dataclass, field, fields
 from typing import Any, List, Optional
 
@@ -9,8 +9,9 @@ import numpy as np
 
 from .collocation import CollocationScheme, evaluate_profile, profile_extrema
 
-__all__ = ["STOP_BOUNDS", "STOP_EQUILIBRIUM", "STOP_CODIM2", "STOP_REASONS", "Equilibrium", "EigenvalueScan", "HopfPoint", "HopfCurve", "Cycle",
-           "SpecialPoint", "Branch", "BifurcationCurve", "MonodromyResult", "to_jsonable"]
+__all__ = ["STOP_BOUNDS", "STOP_EQUILIBRIUM", "STOP_CODIM2", "STOP_REASONS", "Equilibrium", "EigenvalueScan",
+           "HopfPoint", "HopfCurve", "Cycle", "SpecialPoint", "Branch", "BifurcationCurve", "MonodromyResult",
+           "to_jsonable"]
 
 
 # Why a branch or curve ended (``stop_reason``): the engine's whole vocabulary.
@@ -23,22 +24,9 @@ STOP_REASONS = ("parameter left bounds", STOP_BOUNDS, STOP_EQUILIBRIUM, STOP_COD
 
 
 def to_jsonable(value: Any) -> Any:
-    """Convert numpy arrays/scalars (complex included) and result objects to JSON types."""
-    if hasattr(value, "to_dict"):
-        return value.to_dict()
-    if isinstance(value, dict):
-        return {str(k): to_jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [to_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        if np.iscomplexobj(value):
-            return {"real": value.real.tolist(), "imag": value.imag.tolist()}
-        return value.tolist()
-    if isinstance(value, (complex, np.complexfloating)):
-        return {"real": float(value.real), "imag": float(value.imag)}
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
+    """Plain JSON data of results: `analysis.json_data.to_json_data` (the one encoding: complex as
+    {re, im}, non-finite as null), anything it does not know as its text."""
+    return to_json_data(value, default=str)
 
 
 def _save_npz(path, arrays: dict, meta: dict) -> None:
@@ -46,7 +34,7 @@ def _save_npz(path, arrays: dict, meta: dict) -> None:
     from bikes.atomic_files import write_npz
 
     arrays = {k: np.asarray(v) for k, v in arrays.items() if v is not None}
-    write_npz(path, compressed=True, meta_json=np.array(json.dumps(to_jsonable(meta))), **arrays)
+    write_npz(path, compressed=True, meta_json=np.array(dumps(meta, default=str)), **arrays)
 
 
 @dataclass

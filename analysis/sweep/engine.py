@@ -127,11 +127,17 @@ def execute_point(task: Callable, point: dict) -> dict:
 def _worker_init(started, main_pid: int | None = None) -> None:
     """Pool worker initializer: Ctrl-C is handled by the main process (which stops the workers);
     the worker ends with its parent and with the main process `main_pid` (`lifeline`); `started`
-    tells the main process that a worker got through its start-up."""
+    tells the main process that a worker got through its start-up. tqdm gets a thread lock: its
+    default multiprocessing lock is a named semaphore that a terminated worker would leave for the
+    resource tracker to report as leaked."""
     import signal
+    import threading
+
+    from tqdm import tqdm
 
     from analysis.sweep.lifeline import die_with_parent, watch
 
+    tqdm.set_lock(threading.RLock())
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent()
     if main_pid is not None:
