@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from bikes._io import atomic_write_text
 from bikes.parameters import Bike
 from bikes.status import COMPLETED
+from analysis.json_data import write_json
 
 WEAVE_RUN_S, WOBBLE_RUN_S = 500.0, 200.0
 _KICK = {"roll_rate_rad_s": 0.05, "steer_rate_rad_s": 0.2}
@@ -145,9 +145,9 @@ def sensitivities(bike: Bike, steps: dict = STEPS, record: str | Path | None = N
         q = quantities(bike.with_overrides({path: value}))
         out.rows[path] = {"step": steps[path], "value": value, "quantities": q, "time_s": time.time() - started}
         if record is not None:
-            atomic_write_text(record, json.dumps(out.to_dict(), indent=1, default=float))
+            write_json(record, out.to_dict(), indent=1, default=float)
     if record is not None:
-        atomic_write_text(record, json.dumps(out.to_dict(), indent=1, default=float))
+        write_json(record, out.to_dict(), indent=1, default=float)
     return out
 
 
@@ -232,7 +232,7 @@ def fit_extra_targets(bike: Bike, sens: Sensitivities, targets: list[str], prior
         cost = 0.5 * float(r @ r)
         if checkpoint is not None and cost < best["cost"]:
             best["cost"] = cost
-            atomic_write_text(Path(checkpoint), json.dumps({"cost": cost, "values": dict(zip(free, map(float, z)))}))
+            write_json(Path(checkpoint), {"cost": cost, "values": dict(zip(free, map(float, z)))}, indent=None)
         return r
 
     sol = least_squares(fun, x0, bounds=(lo, hi), x_scale=hi - lo, max_nfev=max_nfev,

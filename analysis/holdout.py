@@ -30,8 +30,8 @@ from pathlib import Path
 from analysis.calibration import (DEFAULT_FREE, PAPER_NONLINEAR_TARGETS, PAPER_TARGETS, PRIOR_WEIGHT,
                                   calibrate)
 from analysis.paper import paper_targets
-from bikes._io import atomic_write_text
 from bikes.parameters import Bike
+from analysis.json_data import write_json
 
 STAGES = ("linear", "nonlinear")
 ALL_TARGETS = {**PAPER_TARGETS, **PAPER_NONLINEAR_TARGETS}
@@ -87,7 +87,8 @@ class HeldOutFit:
     left_out: str | None
     fitted: list[str]
     achieved: dict[str, float | None]
-    cycle_frequencies_hz: dict  # weave_cycle_13_5_hz, wobble_cycle_15_hz (None: not that regime), regime_13_5, regime_15
+    # weave_cycle_13_5_hz, wobble_cycle_15_hz (None: not that regime), regime_13_5, regime_15
+    cycle_frequencies_hz: dict
     values: dict[str, float]
     residual_norm: float
     on_bound: list[str]
@@ -148,7 +149,7 @@ class HoldoutResult:
 
     def save(self, path: str | Path) -> Path:
         path = Path(path)
-        atomic_write_text(path, json.dumps(self.to_dict(), indent=1, default=float))
+        write_json(path, self.to_dict(), indent=1, default=float)
         return path
 
 
@@ -259,6 +260,7 @@ def markdown_table(result: HoldoutResult) -> str:
             note += f" ({fit.note})"
         rows.append(f"| {target} | {paper} | {_fmt(predicted)}{note} | "
                     f"{_fmt(None if predicted is None else predicted - paper, True)} | {worst_txt} | "
-                    f"{_cycle(c, 'weave_cycle_13_5_hz', 'regime_13_5')} | {_cycle(c, 'wobble_cycle_15_hz', 'regime_15')} | "
+                    f"{_cycle(c, 'weave_cycle_13_5_hz', 'regime_13_5')} | "
+                    f"{_cycle(c, 'wobble_cycle_15_hz', 'regime_15')} | "
                     f"{fit.run_time_s:.0f} s |")
     return "\n".join(rows)

@@ -45,6 +45,8 @@ def _warm_worker():
 
 
 def main() -> None:
+    """Every measurement of the module docstring in one run, printed side by side (a benchmark script
+    read top to bottom, hence its length)."""
     from analysis.sweep import JsonlStore, SimulationTask, grid, local_pool, null_task, point_list, run_sweep
     from analysis.sweep.engine import execute_point
 

@@ -92,7 +92,8 @@ def commented_toml(bike: Bike) -> str:
             section = s
             out += ["", f"# {SECTION_DOCS.get(s, '')}".rstrip(), f"[{s}]"]
             if s == "tyres":
-                out += [f"# tyre law: one of {', '.join(tyre_registry.models())}", f"model = {_toml_value(bike.tyres.model)}"]
+                out += [f"# tyre law: one of {', '.join(tyre_registry.models())}",
+                        f"model = {_toml_value(bike.tyres.model)}"]
         unit = _si_unit(spec.dimension)
         doc = FIELD_DOCS.get(key, "tyre characteristic coefficient (Tomiati 2018, Table 2)")
         out.append(f"# {doc}, {unit}: {_rule_text(spec)}")

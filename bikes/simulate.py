@@ -138,8 +138,8 @@ def _integrate_run(method, x0, t_all, args, packed, rtol, atol, per_chunk, kick_
             X[:, i + 1:i + k] = seg[:, 1:k]
             what = "roll" if np.isfinite(seg[5, k]) and abs(seg[5, k]) > roll_limit_rad else "steer"
             fall_time = float(t_all[i + k])
-            return X, i + k, FELL, (f"fell at t = {fall_time:.2f} s: |{what}| exceeded "
-                                             f"{math.degrees(roll_limit_rad if what == 'roll' else STEER_LIMIT_RAD):.0f} deg"), fall_time
+            limit_deg = math.degrees(roll_limit_rad if what == "roll" else STEER_LIMIT_RAD)
+            return X, i + k, FELL, f"fell at t = {fall_time:.2f} s: |{what}| exceeded {limit_deg:.0f} deg", fall_time
         if not ok:
             X[:, i + 1:i + seg.shape[1]] = seg[:, 1:]
             return X, i + 1, FAILED, f"{method} stopped at t = {t_all[i]:.3f}..{t_all[j]:.3f} s: {solver_message}", None

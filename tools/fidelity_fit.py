@@ -15,7 +15,8 @@ SEVEN = ["H_wobble_m_s", "H_weave_m_s", "wobble_frequency_hz", "weave_frequency_
          "NS_weave_m_s", "LPC_weave_m_s"]
 SIX = [k for k in SEVEN if k != "weave_frequency_13_5_hz"]  # the linear weave frequency replaced by the cycle's
 VARIANTS = {"cycle": SEVEN + ["weave_cycle_13_5_hz"], "phase": SEVEN + ["wobble_phase_15_deg"],
-            "six_cycle": SIX + ["weave_cycle_13_5_hz"], "six_both": SIX + ["weave_cycle_13_5_hz", "wobble_phase_15_deg"]}
+            "six_cycle": SIX + ["weave_cycle_13_5_hz"],
+            "six_both": SIX + ["weave_cycle_13_5_hz", "wobble_phase_15_deg"]}
 
 
 def main(argv=None) -> int:

@@ -58,7 +58,8 @@ def main(argv=None) -> int:
                 got = quantities(candidate)
             dp = {p: shrink * d for p, d in dp.items()}
         values = {p: bike.get(p) + d for p, d in dp.items()}
-        rec["variants"][name] = {"targets": targets, "change": dp, "step_fraction": shrink, "values": values, "predicted": predicted,
+        rec["variants"][name] = {"targets": targets, "change": dp, "step_fraction": shrink, "values": values,
+                                 "predicted": predicted,
                                  "achieved": {q: (got or {}).get(q) for q in TOLERANCES},
                                  "misfit_in_tolerances": {q: None if (got or {}).get(q) is None else
                                                           (got[q] - paper[q]) / TOLERANCES[q] for q in TOLERANCES}}
@@ -68,7 +69,8 @@ def main(argv=None) -> int:
     for name, v in rec["variants"].items():
         cells = [v["achieved"][k] for k in keys]
         m = v["misfit_in_tolerances"]
-        print(f"| {name} | " + " | ".join("none" if c is None else f"{c:.3f} ({m[k]:+.1f})" for k, c in zip(keys, cells)) + " |")
+        texts = ("none" if c is None else f"{c:.3f} ({m[k]:+.1f})" for k, c in zip(keys, cells))
+        print(f"| {name} | " + " | ".join(texts) + " |")
     return 0
 
 

@@ -249,7 +249,8 @@ class ComponentTyre(Tyre):
         return fa + fg, ma + mg, dfa, dfg, dma, dmg
 
     def evaluate_scalar(self, alpha, gamma):
-        return tuple(float(np.reshape(x, -1)[0]) for x in self._arrays(np.array([float(alpha)]), np.array([float(gamma)])))
+        arrays = self._arrays(np.array([float(alpha)]), np.array([float(gamma)]))
+        return tuple(float(np.reshape(x, -1)[0]) for x in arrays)
 
 
 class LinearTyre(Tyre):

@@ -76,7 +76,8 @@ def register(tyre_law: TyreLaw) -> TyreLaw:
         raise ValueError(f"a tyre law needs a non-empty name, got {tyre_law.name!r}")
     unknown = [r for r in tyre_law.required if r not in {name for name, _ in tyre_law.coefficients.values()}]
     if unknown:
-        raise ValueError(f"tyre law {tyre_law.name!r}: required coefficient(s) {unknown} are not among its coefficients")
+        raise ValueError(f"tyre law {tyre_law.name!r}: required coefficient(s) {unknown} are not among its "
+                         "coefficients")
     _LAWS[tyre_law.name] = tyre_law
     return tyre_law
 

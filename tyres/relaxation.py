@@ -36,7 +36,8 @@ class Relaxation:
 
     def __init__(self, sigma_alpha_m: float, sigma_gamma_m: float) -> None:
         self._sigma = {}
-        for which, name, value in (("alpha", "sigma_alpha_m", sigma_alpha_m), ("gamma", "sigma_gamma_m", sigma_gamma_m)):
+        for which, name, value in (("alpha", "sigma_alpha_m", sigma_alpha_m),
+                                   ("gamma", "sigma_gamma_m", sigma_gamma_m)):
             try:
                 self._sigma[which] = v.positive(name, value, "m")
             except ValueError as exc:

@@ -187,6 +187,7 @@ def _maximum_c(model, curve, k, speeds):
 def minimum_damping(model, k_betas=(3500.0, 6000.0), speeds=(5.0, 25.0), *, n: int = 11,
                     c_max: float = 60.0, progress_bar: bool = True) -> MinimumDamping:
     """Minimum c_delta removing wobble for each k_beta (Figure 14); see the module docstring.
+    (Its length is the one bisection per k_beta with its progress and timing, kept in one place.)
 
     ``k_betas``: a tuple (start, stop) for ``n`` values, or a list / array of the values.
     """

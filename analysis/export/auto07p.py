@@ -80,7 +80,10 @@ def _coefficient(a0, a1, ak, ac) -> str | None:
 
 
 def c_source(model, name: str | None = None, start_speed_m_s: float = 5.0) -> str:
-    """The AUTO-07p C equations file of ``model`` (a `bikes.reduced.ReducedBicycle`)."""
+    """The AUTO-07p C equations file of ``model`` (a `bikes.reduced.ReducedBicycle`).
+
+    Long because it is the generated file itself, written out in the order AUTO reads it (header,
+    matrices, tyre law, func, stpnt, the unused routines); splitting it would scatter one text."""
     s = model.matrices
     name = safe_name(name or model.bike.name)
     n = int(model.n)

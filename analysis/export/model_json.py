@@ -20,6 +20,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+from analysis import json_data
 
 FORMAT = "shimmy-reduced-model"
 VERSION = 1
@@ -115,10 +116,9 @@ def model_to_dict(model) -> dict:
 
 def write_json(model, path) -> Path:
     """Write :func:`model_to_dict` to ``path`` (a ``.json`` file)."""
-    from bikes._io import atomic_write_text
 
     path = Path(path)
-    atomic_write_text(path, json.dumps(model_to_dict(model), indent=1))
+    json_data.write_json(path, model_to_dict(model), indent=1)
     return path
 
 

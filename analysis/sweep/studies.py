@@ -430,7 +430,9 @@ def monte_carlo(bike="racing-hands-on", speeds_m_s: Sequence[float] = tuple(np.a
                 n_samples: int = 40, uncertainties: Sequence[Uncertainty] = DEFAULT_UNCERTAINTIES, seed: int = 0,
                 duration_s: float = 20.0, confidence: float = 0.95, overrides: Mapping | None = None,
                 plot=None, **run) -> MonteCarloResult:
-    """P(wobble) per speed under parameter uncertainty (seeded; reproducible point by point)."""
+    """P(wobble) per speed under parameter uncertainty (seeded; reproducible point by point).
+    (Long: argument checks, the sample draw, the sweep and the per-speed confidence intervals read
+    best as one sequence.)"""
     if not (0 < confidence < 1):
         raise ValueError(f"confidence must lie in (0, 1), got {confidence!r}")
     if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 1:

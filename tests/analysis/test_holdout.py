@@ -70,4 +70,5 @@ def test_whole_linear_record_recomputes(record, measured, tmp_path):
     for fit in record.fits:
         new = again.fit(fit.left_out)
         for k, v in fit.achieved.items():
-            assert (new.achieved[k] is None) == (v is None) and (v is None or new.achieved[k] == pytest.approx(v, abs=2e-3)), (fit.left_out, k)
+            same = (new.achieved[k] is None) == (v is None)
+            assert same and (v is None or new.achieved[k] == pytest.approx(v, abs=2e-3)), (fit.left_out, k)

@@ -19,7 +19,7 @@ import pytest
 
 from bikes import load_bike
 from bikes.derivation import PARAMETER_NAMES, linear_terms
-from bikes.linear import BETA, DELTA, PHI, PSI, Y, parameter_vector
+from bikes.linear import BETA, DELTA, PHI, parameter_vector
 from bikes.multibody import kinematics as kin
 
 Q5 = (kin.Y, kin.PSI, kin.PHI, kin.DELTA, kin.BETA)  # the reduced q in the multibody coordinates
@@ -40,7 +40,8 @@ def _terms(p: dict) -> dict:
 def _close(derived, reference, what, rtol=RTOL):
     scale = max(np.abs(reference).max(), 1e-12)
     err = np.abs(np.asarray(derived) - reference) / scale
-    assert err.max() <= rtol, f"{what}: derived\n{np.asarray(derived)}\nreference\n{reference}\nrel. error {err.max():.2e}"
+    assert err.max() <= rtol, (f"{what}: derived\n{np.asarray(derived)}\nreference\n{reference}\n"
+                               f"rel. error {err.max():.2e}")
 
 
 def _close_beta(derived, reference, what, rtol=RTOL):

@@ -37,12 +37,14 @@ def test_static_loads_balance_weight():
 
 @pytest.mark.parametrize("old,new,expected", [
     ('mass = { value = 85.0', 'mass = { value = -85.0', "rear_frame.mass: got -85 kg; must be a finite number > 0"),
-    ('inertia_xz = { value = 2.4,', 'inertia_xz = { value = 24.0,', "rear_frame inertia tensor must be positive semi-definite"),
+    ('inertia_xz = { value = 2.4,', 'inertia_xz = { value = 24.0,',
+     "rear_frame inertia tensor must be positive semi-definite"),
     ('unit = "kg m^2", source = "Meijaard 2007, Table 1" }\ninertia_yy = { value = 11.0',
      'unit = "lb", source = "Meijaard 2007, Table 1" }\ninertia_yy = { value = 11.0', "unknown unit 'lb'"),
     ('trail = { value = 0.08', 'trail = { value = nan', "trail: got nan"),
     ('trail = { value = 0.08', 'trail = { value = 1.5', "trail: |1.5| m must be smaller than the wheelbase"),
-    ('steer_axis_tilt = { value = 18.0', 'steer_axis_tilt = { value = 95.0', "steer_axis_tilt: got 95 deg; must lie in [0, 90) deg"),
+    ('steer_axis_tilt = { value = 18.0', 'steer_axis_tilt = { value = 95.0',
+     "steer_axis_tilt: got 95 deg; must lie in [0, 90) deg"),
     ('com_z = { value = -0.9,', 'com_z = { value = 0.9,', "com_z: got 0.9 m; must be a finite number < 0"),
     ('model = "paper"', 'model = "pacejka96"', "tyres.model: got 'pacejka96' (text)"),
     ('A6 = { value = 11.8258', 'A6 = { value = -11.8258', "A6"),
@@ -56,7 +58,8 @@ def test_invalid_file_names_file_field_and_rule(tmp_path, old, new, expected):
 
 
 def test_missing_field_and_bad_toml(tmp_path):
-    path = write_variant(tmp_path, 'gravity = { value = 9.81, unit = "m/s^2", source = "Meijaard 2007, Table 1" }\n', "")
+    gravity_line = 'gravity = { value = 9.81, unit = "m/s^2", source = "Meijaard 2007, Table 1" }\n'
+    path = write_variant(tmp_path, gravity_line, "")
     with pytest.raises(BikeParameterError, match=r"geometry.gravity: missing"):
         load_bike(path)
     bad = tmp_path / "bad.toml"
@@ -80,7 +83,8 @@ def test_overrides_python_and_aliases():
     assert bike.frame_twist.stiffness_Nm_rad == math.inf  # immutable original
     with pytest.raises(BikeParameterError, match="front_frame.mass_kg: -1.0 kg|must be a finite number > 0"):
         bike.with_overrides({"front_frame.mass_kg": -1.0})
-    with pytest.raises(BikeParameterError, match="front_frame.masss: unknown parameter; did you mean 'front_frame.mass'"):
+    with pytest.raises(BikeParameterError,
+                       match="front_frame.masss: unknown parameter; did you mean 'front_frame.mass'"):
         bike.with_overrides({"front_frame.masss": 1.0})
 
 
@@ -95,7 +99,8 @@ def test_round_trip_save(tmp_path):
 def test_cli_set_override_and_errors():
     run = [sys.executable, "-m", "analysis.cli", "eig", "--bike", "benchmark", "--rigid", "--speeds", "5", "--json"]
     base = subprocess.run(run, capture_output=True, text=True, check=True).stdout
-    heavier = subprocess.run(run + ["--set", "rear_frame.mass_kg=95"], capture_output=True, text=True, check=True).stdout
+    heavier = subprocess.run(run + ["--set", "rear_frame.mass_kg=95"], capture_output=True, text=True,
+                             check=True).stdout
     assert base != heavier
     bad = subprocess.run(run + ["--set", "rear_frame.mass_kg=-3"], capture_output=True, text=True)
     assert bad.returncode == 2 and "rear_frame.mass_kg" in bad.stderr and "Traceback" not in bad.stderr

@@ -43,7 +43,8 @@ class ToyTyre(ComponentTyre):
 @pytest.fixture(scope="module")
 def toy_bike():
     register(TyreLaw("toy-atan", lambda c, scale, torque: ToyTyre(**c, scale=scale, camber_torque=torque),
-                     {**SLOPES, "toy_peak": ("toy_peak", "dimensionless"), "toy_trail_peak": ("toy_trail_peak_m", "length")},
+                     {**SLOPES, "toy_peak": ("toy_peak", "dimensionless"),
+                      "toy_trail_peak": ("toy_trail_peak_m", "length")},
                      tuple(SLOPES_TOY) + ("toy_peak", "toy_trail_peak_m")))
     overrides = {"tyres.model": "toy-atan", "tyres.coefficients.toy_peak": PEAK,
                  "tyres.coefficients.toy_trail_peak_m": TRAIL_PEAK_M}

@@ -31,7 +31,8 @@ def test_matrices(whipple, name):
 @pytest.mark.parametrize("speed", [str(v) for v in range(11)])
 def test_eigenvalue_table(whipple, speed):
     entry = REF["eigenvalues"][speed]
-    ref = list(entry["real"]) + [complex(re, im) for re, im in entry["pairs"]] + [complex(re, -im) for re, im in entry["pairs"]]
+    pairs = [complex(re, im) for re, im in entry["pairs"]]
+    ref = list(entry["real"]) + pairs + [z.conjugate() for z in pairs]
     ref = np.sort_complex(np.array(ref, complex))
     ours = np.sort_complex(whipple.eigenvalues(float(speed)))
     assert np.abs(ours - ref).max() <= 1e-8 * max(1.0, np.abs(ref).max())

@@ -93,7 +93,8 @@ def test_sweep_section_options(tmp_path):
 
 @pytest.mark.parametrize("edit, where", [
     (("onset_fraction = 0.8", "onset_fraction = 1.5"), r"\[sweep\] onset_fraction: must lie in \(0, 1\]"),
-    (("onset_fraction = 0.8", 'onset_fraction = "most"'), r"\[sweep\] onset_fraction: got .most. \(text\); must be a number"),
+    (("onset_fraction = 0.8", 'onset_fraction = "most"'),
+     r"\[sweep\] onset_fraction: got .most. \(text\); must be a number"),
     (("quasi_static_duration_s = 100", "quasi_static_duration_s = -5"), r"\[sweep\] quasi_static_duration_s"),
     (("onset_fraction = 0.8", "onset_fractoin = 0.8"), r"\[sweep\] onset_fractoin: unknown key"),
     (("accelerations_m_s2 = [0.01, 0.1]", "accelerations_m_s2 = [0.01, 0.0]"), r"\[sweep\] accelerations_m_s2\[1\]"),

@@ -76,7 +76,8 @@ def _auto_ready() -> bool:
     return all(shutil.which(t) for t in ("auto-07p", "gfortran", "gcc"))
 
 
-@pytest.mark.skipif(not _auto_ready(), reason="needs Debian's auto-07p and gfortran (apt-get install auto-07p gfortran)")
+@pytest.mark.skipif(not _auto_ready(),
+                    reason="needs Debian's auto-07p and gfortran (apt-get install auto-07p gfortran)")
 def test_auto07p_runs_the_export_and_agrees_with_ours(tmp_path):
     """The exported files run unchanged in AUTO-07p (its own script, its own constants), and its
     HB, TR (Neimark-Sacker) and LP points equal our H, NS and LPC speeds to 1e-6 m/s."""

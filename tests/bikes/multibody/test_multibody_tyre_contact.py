@@ -50,7 +50,8 @@ def test_acceleration_transfers_load_to_the_rear_as_m_a_h_over_w(bike):
     res = MultibodyBicycle(bike, contact="tyre").simulate(LinearRamp(10.0, 12.0, a, t_start_s=0.5), 2.0, initial={})
     assert res.status == COMPLETED, res.summary()
     sel = (res.t_s > 1.5) & (res.t_s < 2.3)
-    masses = [(bike.rear_wheel.mass_kg, -bike.rear_wheel.radius_m), (bike.front_wheel.mass_kg, -bike.front_wheel.radius_m),
+    masses = [(bike.rear_wheel.mass_kg, -bike.rear_wheel.radius_m),
+              (bike.front_wheel.mass_kg, -bike.front_wheel.radius_m),
               (bike.rear_frame.mass_kg, bike.rear_frame.com_z_m), (bike.front_frame.mass_kg, bike.front_frame.com_z_m)]
     m = sum(mi for mi, _ in masses)
     h = -sum(mi * zi for mi, zi in masses) / m  # benchmark axes: z down
