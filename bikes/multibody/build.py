@@ -287,18 +287,17 @@ def add_sensors(mbs, model, h: Handles) -> None:
                 h.sensors[f"{name}.{key}"] = mbs.AddSensor(eii.SensorObject(
                     objectNumber=h.joints[name], outputVariableType=var, storeInternal=True, writeToFile=False))
     ref = kin.poses(model.geo, np.zeros(kin.N_Q))
-    imu = np.array([model.sensor.x_m, 0.0, model.sensor.z_m]) - ref["rear_frame"][0]
-    h.sensors["imu"] = mbs.AddSensor(eii.SensorBody(bodyNumber=h.bodies["rear_frame"], localPosition=(_C @ imu).tolist(),
-                                                    outputVariableType=OV.Acceleration, storeInternal=True,
-                                                    writeToFile=False))
+
+    def accelerometer(key, body, sensor):
+        local = _C @ (np.array([sensor.x_m, 0.0, sensor.z_m]) - ref[body][0])  # from the body's reference point
+        h.sensors[key] = mbs.AddSensor(eii.SensorBody(bodyNumber=h.bodies[body], localPosition=local.tolist(),
+                                                      outputVariableType=OV.Acceleration, storeInternal=True,
+                                                      writeToFile=False))
+
+    accelerometer("imu", "rear_frame", model.sensor)
     # the head tube moves with beta: on the twist body (its reference point is the beta-axis point),
     # with that body's axes for the sensing direction; a rigid bike has no twist body
-    carrier = "rear_frame" if model.rigid else "twist"
-    head = np.array([model.head_tube.x_m, 0.0, model.head_tube.z_m]) - ref[carrier][0]
-    h.sensors["head_tube"] = mbs.AddSensor(eii.SensorBody(bodyNumber=h.bodies[carrier],
-                                                          localPosition=(_C @ head).tolist(),
-                                                          outputVariableType=OV.Acceleration, storeInternal=True,
-                                                          writeToFile=False))
+    accelerometer("head_tube", "rear_frame" if model.rigid else "twist", model.head_tube)
     if not model.rigid:
         node("head_tube.R", h.nodes["twist"], OV.RotationMatrix)
     if h.relax_node is not None:
