@@ -120,11 +120,12 @@ class PointReading:
     amplitudes: dict
     points_g: dict
     model_imu_g: float  # the model's own IMU output, for the check of the rear-frame IMU row
+    model_head_tube_g: float | None = None  # the model's own head-tube output (twist body)
 
     def to_dict(self) -> dict:
         return {"model": self.model, "speed_m_s": self.speed_m_s, "duration_s": self.duration_s,
                 "regime": self.regime, "frequencies_hz": list(self.frequencies_hz), "amplitudes": self.amplitudes,
-                "points_g": self.points_g, "model_imu_g": self.model_imu_g}
+                "points_g": self.points_g, "model_imu_g": self.model_imu_g, "model_head_tube_g": self.model_head_tube_g}
 
 
 def read_points(result, bike: Bike, points: list[Point], model_name: str, speed_m_s: float) -> PointReading:
@@ -138,9 +139,11 @@ def read_points(result, bike: Bike, points: list[Point], model_name: str, speed_
     edge[2:-2] = True  # one-sided difference stencils at the ends
     keep = steady & edge
     values = {p.name: peak_to_peak_amplitude(lateral_acceleration_g(result, bike, p, speed_m_s)[keep]) for p in points}
+    head = result.outputs.get("head_tube_lateral_acceleration_g")
     return PointReading(model=model_name, speed_m_s=speed_m_s, duration_s=float(result.t_s[-1]), regime=reg.regime,
                         frequencies_hz=tuple(reg.frequencies_hz), amplitudes=dict(reg.amplitudes), points_g=values,
-                        model_imu_g=peak_to_peak_amplitude(np.asarray(result.lateral_acceleration_g)[keep]))
+                        model_imu_g=peak_to_peak_amplitude(np.asarray(result.lateral_acceleration_g)[keep]),
+                        model_head_tube_g=None if head is None else peak_to_peak_amplitude(np.asarray(head)[keep]))
 
 
 def run_model(bike: Bike, model: str, speed_m_s: float, duration_s: float):

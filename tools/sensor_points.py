@@ -45,9 +45,11 @@ def main(argv=None) -> int:
             print(r)
             continue
         a = r["amplitudes"]
-        print(f"{r['model']:9s} {r['speed_m_s']:5.2f} {r['regime']:13s} f={r['frequencies_hz']} steer {a['steer_deg']:.3f} "
-              f"beta {a['beta_deg']:.3f} roll rate {a['roll_rate_deg_s']:.2f} yaw rate {a['yaw_rate_deg_s']:.2f} deg/s; "
-              f"model IMU {r['model_imu_g']:.3f} g")
+        head = r.get("model_head_tube_g")
+        print(f"{r['model']:9s} {r['speed_m_s']:5.2f} {r['regime']:13s} f={r['frequencies_hz']} "
+              f"steer {a['steer_deg']:.3f} beta {a['beta_deg']:.3f} roll rate {a['roll_rate_deg_s']:.2f} "
+              f"yaw rate {a['yaw_rate_deg_s']:.2f} deg/s; model IMU {r['model_imu_g']:.3f} g, model head tube "
+              + ("-" if head is None else f"{head:.3f} g"))
         for name, g in r["points_g"].items():
             print(f"    {name:40s} {g:7.3f} g")
     return 0

@@ -46,10 +46,10 @@ def reduced(bike):
     return model, model.simulate(SPEED_M_S, DURATION_S, initial=KICK)
 
 
-def _multibody_run(bike, speed_m_s):
+def _multibody_run(bike, speed_m_s, head_tube=None):
     from bikes.multibody.model import MultibodyBicycle  # exudyn is a requirement: no skip
 
-    model = MultibodyBicycle(bike, contact="tyre", normal_load="static")
+    model = MultibodyBicycle(bike, contact="tyre", normal_load="static", head_tube=head_tube)
     start = dict(KICK, yaw_rate_rad_s=0.0, lateral_velocity_m_s=0.0, slip_rear_rad=0.0, slip_front_rad=0.0,
                  camber_rear_rad=0.0, camber_front_rad=0.0)  # as the reduced model starts
     res = model.simulate(speed_m_s, DURATION_S, initial=start)
@@ -208,20 +208,34 @@ def test_the_two_models_read_the_same_head_tube(reduced, multibody, reduced_15, 
         assert np.abs(a - b).max() <= tol * np.abs(a).max(), (beta_part, np.abs(a - b).max() / np.abs(a).max())
 
 
-def test_a_moved_head_tube_point_is_read_there(bike):
-    """A head-tube sensor elsewhere on the twist body (the fork crown, 0.678 m high, on the steer axis):
-    the reduced model's reading follows the exact kinematics' arm there (measured 2e-4)."""
+@pytest.mark.parametrize("which, rel", [("reduced", 1e-3), ("multibody", 1e-2)])
+def test_a_moved_head_tube_point_is_read_there(bike, which, rel):
+    """A head-tube sensor elsewhere on the twist body (the fork crown, 0.678 m high, on the steer axis, below
+    the beta axis): each model's reading follows the exact kinematics' arm there, 15 m/s, 3 s (measured 1.7e-5
+    reduced, 2.5e-4 multibody of the largest reading)."""
     from bikes.linear import Sensor
 
     lam, g = bike.geometry.steer_axis_tilt_rad, bike.geometry
     height = 0.678
     crown = Sensor(x_m=g.wheelbase_m + g.trail_m - height * np.tan(lam), z_m=-height, body="twist body")
-    model = ReducedBicycle(bike, head_tube=crown)
-    res = model.simulate(WOBBLE_SPEED_M_S, DURATION_S, initial=KICK)
+    if which == "reduced":
+        res = ReducedBicycle(bike, head_tube=crown).simulate(WOBBLE_SPEED_M_S, DURATION_S, initial=KICK)
+    else:
+        res = _multibody_run(bike, WOBBLE_SPEED_M_S, head_tube=crown)[1]
     assert res.sensors["head_tube"]["height_m"] == pytest.approx(height)
     k = _window(res)
     head = res.outputs["head_tube_lateral_acceleration_g"][k]
     ref = _head_tube_reference_g(res, crown, bike, WOBBLE_SPEED_M_S)[0][k]
-    assert np.abs(head - ref).max() <= 1e-3 * np.abs(head).max(), np.abs(head - ref).max() / np.abs(head).max()
-    with pytest.raises(ValueError, match="twist body"):
-        ReducedBicycle(bike, head_tube=Sensor(x_m=crown.x_m, z_m=crown.z_m))
+    assert np.abs(head - ref).max() <= rel * np.abs(head).max(), np.abs(head - ref).max() / np.abs(head).max()
+
+
+def test_the_head_tube_sensor_must_be_on_the_twist_body(bike):
+    from bikes.linear import Sensor
+    from bikes.multibody.model import MultibodyBicycle
+
+    on_rear_frame = Sensor.default_for(bike)
+    for make in (ReducedBicycle, MultibodyBicycle):
+        with pytest.raises(ValueError, match="twist body"):
+            make(bike, head_tube=on_rear_frame)
+        with pytest.raises(ValueError, match="rear frame"):
+            make(bike, sensor=Sensor.head_tube_default_for(bike))
