@@ -212,7 +212,7 @@ def test_the_two_models_read_the_same_head_tube(reduced, multibody, reduced_15, 
 def test_a_moved_head_tube_point_is_read_there(bike, which, rel):
     """A head-tube sensor elsewhere on the twist body (the fork crown, 0.678 m high, on the steer axis, below
     the beta axis): each model's reading follows the exact kinematics' arm there, 15 m/s, 3 s (measured 1.7e-5
-    reduced, 2.5e-4 multibody of the largest reading)."""
+    reduced, 2.4e-4 multibody of the largest reading)."""
     from bikes.linear import Sensor
 
     lam, g = bike.geometry.steer_axis_tilt_rad, bike.geometry
