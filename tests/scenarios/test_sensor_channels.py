@@ -239,3 +239,24 @@ def test_the_head_tube_sensor_must_be_on_the_twist_body(bike):
             make(bike, head_tube=on_rear_frame)
         with pytest.raises(ValueError, match="rear frame"):
             make(bike, sensor=Sensor.head_tube_default_for(bike))
+
+
+def test_head_tube_noise_is_its_own_and_leaves_the_imu_as_it_was(reduced, bike):
+    """The synthetic IMU's noise and roughness reach the head tube from their own random streams: the IMU
+    channel is what it was without a head-tube output, and the two noises are uncorrelated."""
+    import dataclasses
+
+    from scenarios.sensors import SensorOptions
+
+    _, res = reduced
+    opts = SensorOptions(noise_lateral_g=0.05, roughness_rms_g=0.3, seed=3)
+    both = imu_signals(res, opts, bike=bike)
+    outputs = {k: v for k, v in res.outputs.items() if k != "head_tube_lateral_acceleration_g"}
+    alone = imu_signals(dataclasses.replace(res, outputs=outputs), opts, bike=bike)
+    assert alone.head_tube_lateral_acceleration_g is None
+    assert np.array_equal(both.lateral_acceleration_g, alone.lateral_acceleration_g)
+    n_imu = both.lateral_acceleration_g - res.outputs["lateral_acceleration_g"]
+    n_head = both.head_tube_lateral_acceleration_g - res.outputs["head_tube_lateral_acceleration_g"]
+    assert np.std(n_head) == pytest.approx(np.sqrt(0.05 ** 2 + 0.3 ** 2), rel=0.05)
+    # measured 0.032; the estimate's own spread over 3 s of 3-40 Hz noise is ~0.07 (~220 independent samples)
+    assert abs(np.corrcoef(n_imu, n_head)[0, 1]) < 0.25
