@@ -92,7 +92,8 @@ class DiagramPoint:
 class CycleBranch:
     """A branch of periodic orbits born at a Hopf point, or switched to at a BPC / PD point of
     another branch (``origin``: type, index of that branch, speed, direction; the label then
-    carries a suffix: ``'weave 2T'`` period-doubled, ``'weave bp+'`` / ``'bp-'`` from a BPC)."""
+    carries a suffix: ``'weave 2T'`` period-doubled, ``'weave bp+'`` / ``'bp-'`` from a BPC, or
+    ``'weave bp'`` when the two are mirror images of each other: one branch stands for both)."""
 
     label: str
     hopf: int                 # index into OneParameterDiagram.hopf (of the parent branch if switched)
@@ -290,7 +291,9 @@ class OneParameterDiagram:
         return 0, " + ".join(key)
 
     def regimes(self) -> list:
-        """Speed intervals with their region code and stable solutions."""
+        """Speed intervals with their region code, stable solutions and the unstable modes of
+        straight running anywhere in the interval (named in the description where there is no
+        attractor, regions 4 and 5, which are split where those modes change)."""
         cuts = sorted({self.speeds[0], self.speeds[1]} | {p.speed_m_s for p in self.points
                                                           if self.speeds[0] < p.speed_m_s < self.speeds[1]})
         out = []
@@ -299,11 +302,17 @@ class OneParameterDiagram:
                 continue
             vm = 0.5 * (a + b)
             code, name = self.region_at(vm)
-            stable = self.attractors_at(vm)["stable"]
-            if out and out[-1]["region"] == code and out[-1]["stable"] == stable:
+            at = self.attractors_at(vm)
+            stable, modes = at["stable"], at["unstable_modes"]
+            if code in (4, 5) and modes:
+                name += f"; unstable: {', '.join(modes)}{' (oscillating)' if at['oscillating'] else ''}"
+            if out and out[-1]["region"] == code and out[-1]["stable"] == stable \
+                    and (code not in (4, 5) or out[-1]["unstable_modes"] == modes):
                 out[-1]["to_m_s"] = b
+                out[-1]["unstable_modes"] = sorted(set(out[-1]["unstable_modes"]) | set(modes))
             else:
-                out.append({"from_m_s": a, "to_m_s": b, "region": code, "description": name, "stable": stable})
+                out.append({"from_m_s": a, "to_m_s": b, "region": code, "description": name, "stable": stable,
+                            "unstable_modes": modes})
         return out
 
     def to_dict(self) -> dict:
@@ -575,21 +584,30 @@ def _switched_branches(model, branches, bounds, adapt_mesh, h_max, max_steps, pe
     from analysis.continuation.branch_switching import branch_switch_starts
 
     out, parents = [], list(enumerate(branches))
+    odd = bool(branches) and is_odd(model, branches[0].branch.parameters0)
     for _ in range(depth):
         new = []
         for bi, cb in parents:
+            bpcs = [sp for sp in cb.branch.special_points if sp.type == "BPC"]
+            reached = []               # BPCs of this parent that an earlier switched branch ran into
             for sp in cb.branch.special_points:
-                if sp.type not in ("BPC", "PD") or not sp.located or not bounds[0] <= sp.parameter <= bounds[1]:
+                if sp.type not in ("BPC", "PD") or not sp.located or not bounds[0] <= sp.parameter <= bounds[1] \
+                        or any(q is sp for q in reached):
                     continue
-                for start in branch_switch_starts(model, sp):
+                starts = branch_switch_starts(model, sp)
+                mirror = len(starts) == 2 and odd and mirror_images(starts[0].cycle, starts[1].cycle)
+                for start in starts[:1] if mirror else starts:
                     t0 = time.perf_counter()
                     b = continue_cycles(model, start, bounds=bounds, adapt_mesh=adapt_mesh, h_max=h_max,
                                         max_steps=max_steps, period_max=2 * period_max, locate_tol=locate_tol,
-                                        progress=progress)
+                                        join=bpcs if sp.type == "BPC" else (), progress=progress)
+                    reached += [q for q in bpcs for e in b.special_points
+                                if e.info.get("joins", {}).get("parameter") == float(q.parameter)]
                     sign = start.info["switched_from"]["direction"]
-                    label = cb.label + (" 2T" if sp.type == "PD" else f" bp{'+' if sign > 0 else '-'}")
+                    label = cb.label + (" 2T" if sp.type == "PD" else
+                                        " bp" + ("" if mirror else "+" if sign > 0 else "-"))
                     origin = {"type": sp.type, "from_branch": bi, "speed_m_s": float(sp.parameter),
-                              "direction": sign}
+                              "direction": sign, "with_mirror_image": bool(mirror)}
                     new.append(CycleBranch(label, cb.hopf, None, b, len(b.mesh[0]) - 1,
                                            time.perf_counter() - t0, origin))
         base = len(branches) + len(out)
@@ -598,6 +616,33 @@ def _switched_branches(model, branches, bounds, adapt_mesh, h_max, max_steps, pe
         if not new:
             break
     return out
+
+
+def is_odd(model, p) -> bool:
+    """Whether f(-x, p) = -f(x, p) (the bicycle's left-right symmetry), checked at random states."""
+    rng = np.random.default_rng(0)
+    for scale in (1e-2, 0.3):
+        x = scale * rng.standard_normal(model.n)
+        f = model.f(x, p)
+        if np.max(np.abs(model.f(-x, p) + f)) > 1e-12 * max(1.0, float(np.max(np.abs(f)))):
+            return False
+    return True
+
+
+def mirror_images(a, b, rtol: float = 1e-4) -> bool:
+    """Whether orbit ``b`` is orbit ``a`` mirrored, x -> -x (up to a time shift): same speed and
+    period, and the extrema of each state swapped with their signs, to ``rtol`` of the orbit's
+    size.  At a symmetry-breaking BPC of a symmetric orbit of an odd system the two starts
+    `branch_switch_starts` returns (1e-2 along the branch) are such a pair to ~4e-6 while they
+    differ from each other by ~3e-3 (measured on racing-hands-on, k_beta 3590); one is continued
+    and stands for both (an orbit and its mirror image have the same speeds, periods, multipliers
+    and amplitudes)."""
+    lo_a, hi_a = a.extrema()
+    lo_b, hi_b = b.extrema()
+    scale = max(float(np.max(hi_a - lo_a)), 1e-300)
+    return bool(abs(a.parameter - b.parameter) <= rtol * max(1.0, abs(a.parameter))
+                and abs(a.period - b.period) <= rtol * a.period
+                and np.max(np.abs(lo_a + hi_b)) <= rtol * scale and np.max(np.abs(hi_a + lo_b)) <= rtol * scale)
 
 
 def _end_hopf(cb: CycleBranch, hopf: List[HopfInfo], start: int) -> Optional[int]:

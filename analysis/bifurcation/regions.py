@@ -4,9 +4,10 @@ The curves cut a raster of the box into connected pieces (no curve crosses the i
 piece, so the dynamics is the same all over it).  One-parameter slices at a few k_beta classify
 their own samples (`OneParameterDiagram.region_at`: the attractors, and for no attractor whether
 an unstable mode of straight running oscillates); a piece takes the code its samples agree on
-(>= 90 %).  A piece that no slice crosses gets a slice of its own, through its widest row
-(`pieces_without_samples`, `slice_through`), so every piece is classified from its own dynamics;
-cells of a piece whose samples disagree take the code of the nearest slice.
+(>= 90 % along every slice that crosses it).  A piece that no slice crosses gets a slice of its
+own, through its widest row (`pieces_without_samples`, `slice_through`), so every piece is
+classified from its own dynamics; cells of a piece whose slices disagree take the code of the
+nearest slice sample in the same piece.
 """
 from __future__ import annotations
 
@@ -95,6 +96,31 @@ def _labels(codes, grid) -> list:
     return labels
 
 
+def _agreed_code(slice_codes, rows, pieces, piece):
+    """The code every slice crossing ``piece`` gives to >= 90 % of its samples there, or None.
+    Each slice counts on its own: a piece that is not closed (a boundary that cannot be computed,
+    e.g. where a torus dies) may hold a narrow band of one code that a long run of another
+    slice's samples would outvote."""
+    code = None
+    for i, r in enumerate(rows):
+        s = slice_codes[i, pieces[r] == piece]
+        if s.size == 0:
+            continue
+        vals, counts = np.unique(s, return_counts=True)
+        c = int(vals[np.argmax(counts)])
+        if counts.max() < 0.9 * s.size or (code is not None and c != code):
+            return None
+        code = c
+    return code
+
+
+def _nearest_sample(sampled, inside):
+    """Per cell, the code of the nearest slice sample of the same piece (``inside``)."""
+    seeds = inside & (sampled >= 0)
+    _, (bi, bj) = ndimage.distance_transform_edt(~seeds, return_indices=True)
+    return sampled[bi, bj]
+
+
 def classify(grid: RegionGrid, slices) -> dict:
     """Region codes on the raster from the slices' samples (module docstring)."""
     ks = np.array([s.k_beta for s in slices])
@@ -102,14 +128,18 @@ def classify(grid: RegionGrid, slices) -> dict:
     nearest = np.argmin(np.abs(grid.k[:, None] - ks[None, :]), axis=1)
     codes = slice_codes[nearest]
     rows = [grid.row(k) for k in ks]
+    sampled = np.full(codes.shape, -1)
+    for i, r in enumerate(rows):
+        sampled[r] = slice_codes[i]
     agreed = 0
     for piece in range(1, grid.n_pieces + 1):
-        samples = np.concatenate([slice_codes[i, grid.pieces[r] == piece] for i, r in enumerate(rows)])
-        if samples.size:
-            vals, counts = np.unique(samples, return_counts=True)
-            if counts.max() >= 0.9 * samples.size:
-                codes[grid.pieces == piece] = int(vals[np.argmax(counts)])
-                agreed += 1
+        inside = grid.pieces == piece
+        code = _agreed_code(slice_codes, rows, grid.pieces, piece)
+        if code is not None:
+            codes[inside] = code
+            agreed += 1
+        elif (inside & (sampled >= 0)).any():
+            codes[inside] = _nearest_sample(sampled, inside)[inside]
     if grid.barrier.any() and (~grid.barrier).any():
         _, (bi, bj) = ndimage.distance_transform_edt(grid.barrier, return_indices=True)
         codes = np.where(grid.barrier, codes[bi, bj], codes)
@@ -119,5 +149,6 @@ def classify(grid: RegionGrid, slices) -> dict:
             "pieces_classified_by_their_samples": agreed,
             "legend": {c: legend[c] for c in sorted(present)}, "labels": _labels(codes, grid),
             "rule": "pieces of the plane between the computed curves take the code their slice samples "
-                    "agree on (OneParameterDiagram.region_at); every piece of 20 cells or more is crossed "
-                    "by a slice"}
+                    "agree on along every slice crossing them (OneParameterDiagram.region_at), else each cell "
+                    "the code of the nearest sample in its piece; every piece of 20 cells or more is "
+                    "crossed by a slice"}

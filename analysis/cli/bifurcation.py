@@ -92,7 +92,8 @@ def _speed_and_k_beta_ranges(args):
     """(speeds, k_betas) as (START, STOP) pairs from --speeds and the required --k-beta range."""
     speeds = _speeds(args.speeds)
     if args.k_beta_range is None:
-        raise UsageError("--k-beta", "missing", "give the range START:STOP in N m/rad, e.g. --k-beta 3500:6000")
+        raise UsageError("--k-beta", "required but missing", "give the range START:STOP in N m/rad, "
+                         "e.g. --k-beta 3500:6000")
     return speeds, parse_interval(args.k_beta_range, "--k-beta", quantity="k_beta_Nm_rad")
 
 

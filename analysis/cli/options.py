@@ -36,7 +36,7 @@ def bike_parent(*, bike_default: str | None = DEFAULT_BIKE, bike_help: str = "sh
                        help="frame twist stiffness k_beta, N m/rad (default: the bike's)")
     elif k_beta == "range":
         p.add_argument("--k-beta", dest="k_beta_range", metavar="START:STOP",
-                       help="k_beta range in N m/rad, e.g. 3500:6000")
+                       help="k_beta range in N m/rad (required), e.g. 3500:6000")
         p.set_defaults(k_beta=None)
     if c_delta:
         p.add_argument("--c-delta", type=number("c_delta_Nms_rad"),

@@ -152,8 +152,10 @@ def parse_interval(text: str, field: str, *, quantity: str | None = None, low=No
     sep = ":" if ":" in str(text) else ","
     parts = _floats(text, sep)
     allowed = _describe(low, high, low_open, high_open, unit)
-    if parts is None or len(parts) != 2 or not all(math.isfinite(x) for x in parts) or parts[0] >= parts[1]:
-        raise UsageError(field, f"malformed interval {text!r}",
-                         "expected START:STOP with START < STOP" + (f", both {allowed}" if allowed else ""))
+    expected = "expected START:STOP with START < STOP" + (f", both {allowed}" if allowed else "")
+    if parts is None or len(parts) != 2 or not all(math.isfinite(x) for x in parts):
+        raise UsageError(field, f"malformed interval {text!r}", expected)
+    if parts[0] >= parts[1]:
+        raise UsageError(field, f"{'empty' if parts[0] == parts[1] else 'inverted'} interval {text!r}", expected)
     check_values(parts, field, low=low, high=high, low_open=low_open, high_open=high_open, unit=unit)
     return parts[0], parts[1]

@@ -92,7 +92,8 @@ def continue_cycles(system, start: Union[HopfPoint, Cycle, SpecialPoint], *,
                     bounds: Sequence[float] = (-np.inf, np.inf), period_max: float = np.inf,
                     amplitude_min: Optional[float] = None, detect: Sequence[str] = CYCLE_EVENTS,
                     parameter_scale: float = 1.0, period_scale: float = 1.0,
-                    state_scale=None, adapt_mesh: int = 0, settings: Optional[ContinuationSettings] = None,
+                    state_scale=None, adapt_mesh: int = 0, join: Sequence[SpecialPoint] = (),
+                    settings: Optional[ContinuationSettings] = None,
                     progress: bool = False, **overrides) -> Branch:
     """Continue a branch of periodic orbits in one parameter.
 
@@ -115,6 +116,11 @@ def continue_cycles(system, start: Union[HopfPoint, Cycle, SpecialPoint], *,
         metric ``(dp/ps)^2 + (dT/ts)^2 + int |dx/ss|^2 dt`` (``state_scale``
         scalar or per component; None = 1).  Steps ``h`` are in these units.
     adapt_mesh : redistribute the mesh every this many steps (0: never).
+    join : points of other branches (e.g. the BPC points of the branch this one was switched
+        from) where the branch ends when it reaches one: a located special point with the same
+        parameter and period (to 1e-5 relative: the points of ``join`` need not be
+        located) is where it joins that branch (beyond it, a
+        branch between two branch points only repeats itself or its mirror image).
     settings, overrides : :class:`ContinuationSettings` and field overrides
         (e.g. ``h_max=0.5, max_steps=300``).
     progress : show a tqdm progress bar.
@@ -157,7 +163,10 @@ def continue_cycles(system, start: Union[HopfPoint, Cycle, SpecialPoint], *,
     bar = tqdm(total=s.max_steps, desc="cycles", disable=not progress, leave=False)
 
     def accept(st):
-        """Store an accepted orbit."""
+        """Store an accepted orbit; the linearisation is kept only at the newest one (the chord
+        Jacobian of the next step: ~2 MB an orbit at ntst = 80)."""
+        if states:
+            states[-1].arc.lin = None
         states.append(st)
         meshes.append(prob.mesh.copy())
         bar.update(1)
@@ -174,7 +183,7 @@ def continue_cycles(system, start: Union[HopfPoint, Cycle, SpecialPoint], *,
             if restart_kind and len(states) == 1:
                 # a restart from a located point must not find that point again
                 events = [e for e in events if e != restart_kind]
-            back_to_hopf = False
+            back_to_hopf, joined = False, ""
             for kind in events:
                 if kind == "LPC" and _signed_amplitude(prob, prev, st) < 0.0:
                     # the orbit's shape flipped sign: the branch went through zero
@@ -200,8 +209,12 @@ def continue_cycles(system, start: Union[HopfPoint, Cycle, SpecialPoint], *,
                         spt.type, back_to_hopf = "H", True
                 if bounds[0] <= spt.parameter <= bounds[1]:
                     specials.append(spt)
+                    joined = joined or _joins(spt, join)
             if back_to_hopf:
                 stop = "branch returned to an equilibrium (Hopf point)"
+                break
+            if joined:
+                stop = f"branch joined another branch at its {joined}"
                 break
             X, T, pv = prob.unpack(arc.u)
             if not bounds[0] <= pv <= bounds[1]:
@@ -233,6 +246,19 @@ def continue_cycles(system, start: Union[HopfPoint, Cycle, SpecialPoint], *,
     bar.close()
     specials.sort(key=lambda sp: (sp.branch_index, sp.info.get("sigma", 0.0)))
     return _make_branch(prob, states, meshes, specials, stop, start)
+
+
+def _joins(spt: SpecialPoint, join, rtol: float = 1e-5) -> str:
+    """'TYPE at PARAMETER' of the point of ``join`` that ``spt`` coincides with, or ''."""
+    for j in join:
+        if abs(spt.parameter - j.parameter) <= rtol * max(1.0, abs(j.parameter)) \
+                and abs(spt.period - j.period) <= rtol * j.period:
+            # where a branch switched at a BPC meets its parent again it turns in the parameter
+            # (detected as a fold): that point is the parent's branch point, not an LPC
+            spt.info["joins"] = {"type": j.type, "parameter": float(j.parameter), "detected_as": spt.type}
+            spt.type = j.type
+            return f"{j.type} at {j.parameter:.9g}"
+    return ""
 
 
 def _deviation(prob, st: CycleState) -> np.ndarray:

@@ -131,6 +131,7 @@ def _one_direction(prob, first: CurveState, bounds, s, adapt_mesh, theta_min, am
                 if last is not None:
                     states.append(last)
                 break
+            states[-1].arc.lin = None          # only the newest point's linearisation is reused
             states.append(st)
             bar.update(1)
             h = drv.last_step

@@ -37,6 +37,8 @@ def test_bifurcation_json(capsys, tmp_path):
     (["bifurcation", "--speeds", "25:5"], "--speeds"),
     (["bifurcation", "--speeds", "x:5"], "--speeds"),
     (["bifurcation2", "--k-beta", "6000:3500"], "--k-beta"),
+    (["bifurcation2", "--k-beta", "3500:3500"], "--k-beta"),
+    (["bifurcation2"], "--k-beta"),
     (["damping", "--k-beta", "3500"], "--k-beta"),
     (["damping", "--k-beta", "3500:6000", "--n", "0"], "--n"),
     (["export", "--format", "xml", "--out", "x"], "--format"),
@@ -47,6 +49,27 @@ def test_bad_input_names_the_option(argv, option, capsys):
     assert main(argv + ["--bike", str(FROZEN_BIKE)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f": error: {option}: " in err, err
+
+
+@pytest.mark.parametrize("argv, words", [
+    ([], "required but missing"),
+    (["--k-beta", "6000:3500"], "inverted interval"),
+    (["--k-beta", "3500:3500"], "empty interval"),
+])
+def test_bifurcation2_box_errors_say_what_is_wrong(argv, words, capsys):
+    from analysis.cli import main
+
+    assert main(["bifurcation2", "--bike", str(FROZEN_BIKE)] + argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"bifurcation2: error: --k-beta: {words}" in err, err
+
+
+def test_bifurcation2_help_says_k_beta_is_required(capsys):
+    from analysis.cli import main
+
+    assert main(["bifurcation2", "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--k-beta START:STOP k_beta range in N m/rad (required)" in out, out
 
 
 def test_damping_and_export(capsys, tmp_path):

@@ -162,7 +162,9 @@ def test_branches_switched_at_a_branch_point_appear_in_the_diagram():
     bpc = d.points_of("BPC")
     assert len(bpc) == 1 and abs(bpc[0].speed_m_s - (0.5 + m0)) < 1e-6
     switched = [b for b in d.branches if b.origin is not None]
-    assert sorted(b.label.rsplit(" ", 1)[1] for b in switched) == ["bp+", "bp-"]
+    # the model is odd (f(-x) = -f(x)): the branches z > 0 and z < 0 are mirror images, one stands for both
+    assert [b.label.rsplit(" ", 1)[1] for b in switched] == ["bp"]
+    assert switched[0].origin["with_mirror_image"]
     for b in switched:
         z = np.where(np.abs(b.branch.x_max[:, 2]) > np.abs(b.branch.x_min[:, 2]), b.branch.x_max[:, 2],
                      b.branch.x_min[:, 2])
@@ -170,3 +172,21 @@ def test_branches_switched_at_a_branch_point_appear_in_the_diagram():
         assert b.origin["type"] == "BPC" and abs(b.origin["speed_m_s"] - (0.5 + m0)) < 1e-6
     # the JSON lists them with their origin
     assert any(br["origin"] and br["origin"]["type"] == "BPC" for br in d.to_dict()["branches"])
+
+
+def test_mirror_images_of_an_orbit():
+    from analysis.bifurcation import one_parameter_diagram
+    from analysis.bifurcation.one_parameter import is_odd, mirror_images
+    from analysis.continuation.results import Cycle
+
+    model = _pitchfork_model()
+    d = one_parameter_diagram(model, (0.3, 1.2), k_beta=0.2, c_delta=2.0, ntst=20, switch_depth=0,
+                              angle_index={"roll": 3, "steer": 4, "beta": 5}, progress=False)
+    assert is_odd(model, d.branches[0].branch.parameters0)
+    c = d.branches[0].branch.cycle(len(d.branches[0].branch) - 1)
+    z_shifted = c.profile.copy()
+    z_shifted[:, 2] += 0.1                               # not an orbit's mirror: z does not change sign
+    mirrored = Cycle(c.mesh, -c.profile, c.period, c.parameters, c.index, c.ncol)
+    assert mirror_images(c, mirrored)
+    assert not mirror_images(c, Cycle(c.mesh, z_shifted, c.period, c.parameters, c.index, c.ncol))
+    assert not mirror_images(c, Cycle(c.mesh, -c.profile, c.period * (1 + 1e-3), c.parameters, c.index, c.ncol))
