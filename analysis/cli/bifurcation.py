@@ -97,6 +97,17 @@ def _speed_and_k_beta_ranges(args):
     return speeds, parse_interval(args.k_beta_range, "--k-beta", quantity="k_beta_Nm_rad")
 
 
+def _curve_ends(c) -> list:
+    """Both ends of a curve of the two-parameter diagram: type ('EP' on the box edge, or the
+    codim-2 point) and (v, k_beta); None where the continuation gave up.  An NS / LPC curve's
+    zero-amplitude end is the HH / GH point located on the Hopf curves (``c['ends']``)."""
+    if c.get("ends") is not None:
+        return [None if e is None else {"type": e["type"], "speed_m_s": e["speed_m_s"], "k_beta_Nm_rad": e["k_beta"]}
+                for e in c["ends"]]
+    return [None if e is None else {"type": e.type, "speed_m_s": float(e.parameters[0]),
+                                    "k_beta_Nm_rad": float(e.parameters[1])} for e in c["curve"].ends]
+
+
 def cmd_bifurcation2(args) -> int:
     from analysis.bifurcation import two_parameter_diagram
 
@@ -112,7 +123,8 @@ def cmd_bifurcation2(args) -> int:
            "curves": [{"name": c["name"], "type": c.get("type", "H"), "branch": c.get("branch", c.get("label")),
                        "points": len(c["k_beta"]),
                        "k_beta_range_Nm_rad": [float(np.min(c["k_beta"])), float(np.max(c["k_beta"]))],
-                       "speed_range_m_s": [float(np.min(c["speed_m_s"])), float(np.max(c["speed_m_s"]))]}
+                       "speed_range_m_s": [float(np.min(c["speed_m_s"])), float(np.max(c["speed_m_s"]))],
+                       "stop_reason": c["stop_reason"], "ends": _curve_ends(c)}
                       for c in d.hopf_curves + d.cycle_curves],
            "regions": (d.regions["legend"] if d.regions is not None else None)}
     if _plot_and_json(out, d, args):
@@ -121,8 +133,11 @@ def cmd_bifurcation2(args) -> int:
     for h in out["points"]:
         print(f"  HH at v = {h['speed_m_s']:.6f} m/s, k_beta = {h['k_beta_Nm_rad']:.2f} N m/rad")
     for c in out["curves"]:
+        ends = ", ".join(f"{e['type']} ({e['speed_m_s']:.4f}, {e['k_beta_Nm_rad']:.1f})" if e else "none"
+                         for e in c["ends"])
         print(f"  {c['name']:8s} {c['points']:4d} points, k_beta {c['k_beta_range_Nm_rad'][0]:.0f}.."
-              f"{c['k_beta_range_Nm_rad'][1]:.0f}, v {c['speed_range_m_s'][0]:.3f}..{c['speed_range_m_s'][1]:.3f}")
+              f"{c['k_beta_range_Nm_rad'][1]:.0f}, v {c['speed_range_m_s'][0]:.3f}..{c['speed_range_m_s'][1]:.3f}; "
+              f"ends {ends}")
     if out["regions"]:
         for code, name in out["regions"].items():
             print(f"  region {code}: {name}")

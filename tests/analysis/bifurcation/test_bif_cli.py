@@ -72,6 +72,23 @@ def test_bifurcation2_help_says_k_beta_is_required(capsys):
     assert "--k-beta START:STOP k_beta range in N m/rad (required)" in out, out
 
 
+def test_bifurcation2_json_lists_every_curve_with_its_ends(capsys):
+    rc, out = run(["bifurcation2", "--bike", str(FROZEN_BIKE), "--c-delta", "2", "--k-beta", "4700:4900",
+                   "--speeds", "12:16", "--no-regions", "--json"], capsys)
+    data = json.loads(out)
+    assert rc == 0 and {c["name"] for c in data["curves"]} >= {"H_wo", "H_we", "NS_wo", "NS_we", "LPC_we"}
+    (hh,) = data["points"]
+    for c in data["curves"]:
+        assert c["stop_reason"] and len(c["ends"]) == 2, c
+        for e in c["ends"]:
+            if e["type"] == "EP":   # on the edge of the box
+                k, v = e["k_beta_Nm_rad"], e["speed_m_s"]
+                assert min(abs(k - 4700), abs(k - 4900), 1e3 * abs(v - 12), 1e3 * abs(v - 16)) < 1e-6, (c["name"], e)
+            else:                   # the NS curves emanate from the double-Hopf point
+                assert e["type"] == "HH" and c["type"] == "NS", (c["name"], e)
+                assert abs(e["k_beta_Nm_rad"] - hh["k_beta_Nm_rad"]) < 1e-6
+
+
 def test_damping_and_export(capsys, tmp_path):
     rc, out = run(["damping", "--bike", str(FROZEN_BIKE), "--k-beta", "4000:5000", "--n", "2", "--json"], capsys)
     rows = json.loads(out)["minimum_c_delta"]

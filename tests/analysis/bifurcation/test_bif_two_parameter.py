@@ -62,7 +62,15 @@ def test_full_window(dev_model, tmp_path):
     d = two_parameter_diagram(dev_model, (5.0, 25.0), (3500.0, 6000.0), progress_bar=False)
     assert d.seconds < 300
     present = set(int(c) for c in np.unique(d.regions["codes"]))
-    assert {1, 2, 3, 4, 5, 6} <= present
+    # no region 5 on this bike: wherever there is no attractor an oscillating pair of straight running is
+    # unstable (region 4, issue 15.4), checked on the eigenvalues of the Jacobian at the cells coded 4
+    assert present == {1, 2, 3, 4, 6}
+    r = d.regions
+    ii, jj = np.nonzero(r["codes"] == 4)
+    for n in np.linspace(0, len(ii) - 1, 7).round().astype(int):
+        p = np.array([r["v"][jj[n]], r["k"][ii[n]], 2.0])
+        w = np.linalg.eigvals(dev_model.fx(np.zeros(dev_model.n), p))
+        assert np.any((w.real > 0) & (np.abs(w.imag) > 1e-6)), (p, w)
     # every slice NS point lies on a traced NS curve
     for s in d.slices:
         for p in s.points_of("NS"):
