@@ -146,7 +146,8 @@ def print_matching(title, pairs, only_ours, only_theirs):
     for o, t, d in pairs:
         print(f"    {o['name']:9s} {o['speed_m_s']:.9f}  {t['name']:22s} {t['speed_m_s']:.9f}  diff {d:+.1e} m/s")
     for o, d in only_ours:
-        print(f"    only ours: {o['name']:9s} {o['type']:4s} v = {o['speed_m_s']:.9f} (nearest AUTO {o['type']}: {d:.2e} m/s)")
+        print(f"    only ours: {o['name']:9s} {o['type']:4s} v = {o['speed_m_s']:.9f} "
+              f"(nearest AUTO {o['type']}: {d:.2e} m/s)")
     for t, d in only_theirs:
         print(f"    only AUTO: {t['name']:22s} v = {t['speed_m_s']:.9f} (nearest ours: {d:.2e} m/s)")
 
@@ -203,7 +204,8 @@ def two_parameter(model, d, a1, speeds, args):
           f"next to another: 40 intervals merge the two)")
     for c in curves:
         ends = ", ".join(f"{t} ({v:.9f}, {k:.4f})" for t, v, k in _curve_ends(c))
-        print(f"    {c['name']:7s} {len(c['k_beta']):4d} points, k {np.min(c['k_beta']):.2f}..{np.max(c['k_beta']):.2f}; "
+        print(f"    {c['name']:7s} {len(c['k_beta']):4d} points, "
+              f"k {np.min(c['k_beta']):.2f}..{np.max(c['k_beta']):.2f}; "
               f"ends: {ends}")
     if a1 is None:
         return curves, None
@@ -235,7 +237,8 @@ def _compare_edges(curves, auto_curves):
             if cand:
                 dv, n2 = min(cand)
                 if side == "ours":
-                    print(f"    {name:7s} ({v:.9f}, {k:.1f}) ~ {n2}: diff {dv:.1e} m/s {'ok' if dv < MATCH_TOL_M_S else 'OFF'}")
+                    verdict = "ok" if dv < MATCH_TOL_M_S else "OFF"
+                    print(f"    {name:7s} ({v:.9f}, {k:.1f}) ~ {n2}: diff {dv:.1e} m/s {verdict}")
             else:
                 print(f"    only {side}: {name} ends at ({v:.9f}, {k:.4f})")
 
@@ -335,7 +338,8 @@ def brute_force(model, d, t_one, args):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bike", default="racing-hands-on", help="bike name or TOML (default: the shipped racing-hands-on)")
+    ap.add_argument("--bike", default="racing-hands-on",
+                    help="bike name or TOML (default: the shipped racing-hands-on)")
     ap.add_argument("--ntst", type=int, default=40, help="our collocation intervals")
     ap.add_argument("--auto-ntst", type=int, default=80, help="AUTO-07p's NTST")
     ap.add_argument("--curve-ntst", type=int, default=80, help="our collocation intervals on the NS / LPC curves")

@@ -82,14 +82,18 @@ def main(argv=None) -> int:
           f"{one.speed_m_s[-1]:.1f} m/s, kicks every {sc.disturbance.interval_s:g} s (std {sc.disturbance.std:g}), "
           f"{model.name}")
     print(f"one run:  {one.status:9s} CPU {cpu1:7.1f} s ({sc.duration_s / cpu1:5.1f}x real time), wall {wall1:7.1f} s; "
-          f"steer amplitude over the last 20 s {np.degrees(np.abs(one.steer_rad[one.t_s > one.t_s[-1] - 20]).max()):.2f} deg")
+          f"steer amplitude over the last 20 s "
+          f"{np.degrees(np.abs(one.steer_rad[one.t_s > one.t_s[-1] - 20]).max()):.2f} deg")
     if args.skip_chunked:
         return 0
     (last, n, t, steer), cpu2, wall2 = timed(lambda: chunked_ride(model, sc))
     late = t > t[-1] - 20
-    print(f"chunked:  {last.status:9s} CPU {cpu2:7.1f} s ({sc.duration_s / cpu2:5.1f}x real time), wall {wall2:7.1f} s; "
-          f"steer amplitude over the last 20 s {np.degrees(np.abs(steer[late]).max()):.2f} deg; {n} Exudyn systems built")
-    print(f"ratio: the one run takes {cpu1 / cpu2:.2f}x the CPU time of the chunked ride ({wall1 / wall2:.2f}x the wall time)")
+    print(f"chunked:  {last.status:9s} CPU {cpu2:7.1f} s ({sc.duration_s / cpu2:5.1f}x real time), "
+          f"wall {wall2:7.1f} s; "
+          f"steer amplitude over the last 20 s {np.degrees(np.abs(steer[late]).max()):.2f} deg; "
+          f"{n} Exudyn systems built")
+    print(f"ratio: the one run takes {cpu1 / cpu2:.2f}x the CPU time of the chunked ride "
+          f"({wall1 / wall2:.2f}x the wall time)")
     return 0
 
 

@@ -10,9 +10,15 @@ from continuation_systems import bautin, stiff_oscillator, van_der_pol
 
 def simulate(system, p, x0, t_end, method, n_last=3):
     """Period (upward zero crossings of x0) and max |x_i| over the last periods."""
-    f = lambda t, x: system.f(x, p)
-    jac = lambda t, x: system.fx(x, p)
-    ev = lambda t, x: x[0]
+    def f(t, x):
+        return system.f(x, p)
+
+    def jac(t, x):
+        return system.fx(x, p)
+
+    def ev(t, x):
+        return x[0]
+
     ev.direction = 1
     kw = {"jac": jac} if method in ("Radau", "LSODA") else {}
     sol = solve_ivp(f, (0, t_end), x0, method=method, rtol=1e-11, atol=1e-12,
@@ -26,7 +32,9 @@ def simulate(system, p, x0, t_end, method, n_last=3):
     for i in range(system.n):
         k = np.argmax(np.abs(xx[i]))
         lo, hi = tt[max(k - 2, 0)], tt[min(k + 2, len(tt) - 1)]
-        g = lambda t: system.f(sol.sol(t), p)[i]
+        def g(t, i=i):
+            return system.f(sol.sol(t), p)[i]
+
         try:
             tm = brentq(g, lo, hi, xtol=1e-14)
             amp.append(abs(sol.sol(tm)[i]))
