@@ -16,6 +16,7 @@ from bikes.atomic_files import write_npz
 from bikes.physical_ranges import RANGES
 
 MODELS = ("reduced", "multibody")
+HYSTERESIS_MODELS = (*MODELS, "both")
 
 
 def _in(field: str, value, quantity: str) -> None:
@@ -140,10 +141,25 @@ def _print_hysteresis(result, plot) -> None:
         print(f"plot written to {plot}")
 
 
+def _print_comparison(comparison, plot) -> None:
+    """`--model both`: each model's table, then the two side by side with their limits and verdicts."""
+    for key, result in comparison.models().items():
+        print(f"== {key} ==")
+        _print_hysteresis(result, None)
+        print()
+    print("== side by side (diff = multibody - reduced; each model's criterion uses its own wobble cycle) ==")
+    print(comparison.table())
+    print(comparison.conclusion())
+    if plot:
+        print(f"plot written to {plot}")
+
+
 def _cmd_hysteresis(args) -> int:
-    from analysis.rides import DEFAULT_SWEEP_BIKE, default_sweep_scenario, hysteresis_study, plot_hysteresis
+    from analysis.rides import (DEFAULT_SWEEP_BIKE, default_sweep_scenario, hysteresis_study, plot_hysteresis,
+                                plot_hysteresis_comparison)
 
     kwargs = _hysteresis_options(args)
+    kwargs["model_kind"] = args.model
     overrides = parse_overrides(args.set, k_beta=args.k_beta)
     if args.bike is not None:
         bike_from_args(args)  # --bike, --set and --k-beta checked before the ramps start
@@ -157,10 +173,13 @@ def _cmd_hysteresis(args) -> int:
         result = hysteresis_study(scenario, overrides=overrides or None, **kwargs)
     else:
         result = hysteresis_study(scenario, bike=args.bike, overrides=overrides, **kwargs)
+    both = args.model == "both"
     if args.plot:
-        plot_hysteresis(result, args.plot)
+        (plot_hysteresis_comparison if both else plot_hysteresis)(result, args.plot)
     if args.json:
         print(dumps(result))
+    elif both:
+        _print_comparison(result, args.plot)
     else:
         _print_hysteresis(result, args.plot)
     return 0
@@ -179,6 +198,9 @@ def add_cli(subparsers) -> None:
                                  f"sweep-{DEFAULT_SWEEP_BIKE} scenario; a bike with a shipped sweep scenario uses it)")
     p = add_command(subparsers, "hysteresis", "wobble onset / disappearance speed against the ramp acceleration",
                     parents=[bike])
+    p.add_argument("--model", choices=HYSTERESIS_MODELS, default="reduced",
+                   help="the reduced ODE, the Exudyn multibody (its wobble-cycle reference from its own "
+                        "constant-speed rides, cached), or both side by side")
     p.add_argument("--scenario", help="a sweep scenario (there_and_back speed) to take the setup from "
                                       "(default: the bike's shipped sweep scenario, if it has one)")
     fallback = ",".join(f"{a:g}" for a in DEFAULT_ACCELERATIONS_M_S2)

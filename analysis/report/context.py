@@ -33,19 +33,22 @@ class RunSettings:
     simulated time: long enough to show the growth from the kick and some settled cycles; the 14.1 m/s
     run needs 480 s to settle, ~2 min of CPU at today's multibody speed, so only --full has it).
     Hysteresis: the accelerations of the ramps (m/s^2; None: the bike's sweep scenario as shipped) and
-    whether the constant-speed (quasi-static) check runs."""
+    whether the constant-speed (quasi-static) check runs; the multibody's ramps (m/s^2; empty: not
+    run): the same study on the Exudyn model costs 40 + 1.6 / a s of ride per ramp (0.001-0.005 m/s^2:
+    3035 s of ride, ~6-12 min at 4-8x real time on a shared core), so only --full has it."""
 
     eigenvalue_speeds: int
     multibody_runs_s: dict
     hysteresis_accelerations_m_s2: tuple | None
     quasi_static_check: bool
+    multibody_hysteresis_accelerations_m_s2: tuple = ()
 
 
 SETTINGS = {
     "quick": RunSettings(59, {}, (0.002, 0.005), False),
     # the loops that close on the shipped sweep, 0.001-0.005 m/s^2, and one that does not (0.01)
     "default": RunSettings(117, {13.5: 60.0, 15.0: 40.0}, (0.001, 0.002, 0.003, 0.005, 0.01), False),
-    "full": RunSettings(117, {13.5: 120.0, 14.1: 480.0, 15.0: 120.0}, None, True),
+    "full": RunSettings(117, {13.5: 120.0, 14.1: 480.0, 15.0: 120.0}, None, True, (0.001, 0.002, 0.005)),
 }
 
 

@@ -239,12 +239,44 @@ def section_ride(ctx: Context) -> Section:
     ctx.results["hysteresis"] = study.to_dict()
     hpath, hrel = ctx.figure("hysteresis")
     plot_hysteresis_summary(study, hpath, title=f"{ctx.bike.name}: wobble hysteresis on ramps (reduced ODE)")
-    rows = [["a [m/s^2]", "status", "onset [m/s]", "disappears [m/s]", "width [m/s]", "peak [g]"]]
+    rows = [["model", "a [m/s^2]", "status", "onset [m/s]", "disappears [m/s]", "width [m/s]", "peak [g]"]]
+    _hysteresis_rows(rows, "reduced", study)
+    mb_text, figs = _multibody_hysteresis(ctx, scenario, bike_file, study, rows), [rel, hrel]
+    if mb_text[1] is not None:
+        figs.append(mb_text[1])
+    return Section("Downhill ride and hysteresis (paper Figure 9)",
+                   text + " " + hysteresis_text(study) + " " + mb_text[0], rows, figs)
+
+
+def _hysteresis_rows(rows: list, model: str, study) -> None:
     for r in study.runs:
-        rows.append([f"{r.acceleration_m_s2:g}", r.status, fmt(r.onset_speed_m_s, 3),
+        rows.append([model, f"{r.acceleration_m_s2:g}", r.status_text, fmt(r.onset_speed_m_s, 3),
                      fmt(r.disappearance_speed_m_s, 3), fmt(r.width_m_s, 3), f"{r.peak_g:.2f}"])
-    return Section("Downhill ride and hysteresis (paper Figure 9)", text + " " + hysteresis_text(study),
-                   rows, [rel, hrel])
+
+
+def _multibody_hysteresis(ctx: Context, scenario, bike_file: str, reduced, rows: list) -> tuple[str, str | None]:
+    """The same study on the multibody (--full only: its slow ramps take minutes), with its own
+    wobble-cycle reference, side by side with the reduced model's: (text, figure or None)."""
+    from analysis.rides import HysteresisComparison, hysteresis_study, plot_hysteresis_comparison
+
+    accs = ctx.settings.multibody_hysteresis_accelerations_m_s2
+    if not accs or scenario is None:
+        return ("Multibody: the same study on the Exudyn model (its own wobble-cycle reference from constant-speed "
+                "rides on its cycle) is in `shimmy report --full` (its ramps 0.001-0.005 m/s^2 are ~3000 s of ride, "
+                "6-12 min) and in `shimmy hysteresis --model both`; measured side by side in docs/cross-check.md "
+                "(slowest ramp 0.002 m/s^2: onset +0.100, disappearance +0.239 m/s on the multibody, its v_NSwo "
+                "+0.172 m/s later by the geometry of its full-size cycle)."), None
+    ctx.say("multibody hysteresis ramps at " + words(f"{a:g}" for a in accs) + " m/s^2")
+    k_beta = {"k_beta_Nm_rad": ctx.bike.frame_twist.stiffness_Nm_rad}
+    mb = hysteresis_study(scenario, bike=bike_file, overrides=k_beta, accelerations_m_s2=list(accs),
+                          quasi_static_duration_s=0.0, model_kind="multibody", progress=False)
+    both = HysteresisComparison(reduced, mb)  # side by side at the multibody's accelerations
+    ctx.results["hysteresis_multibody"] = both.to_dict()
+    _hysteresis_rows(rows, "multibody", mb)
+    path, rel = ctx.figure("hysteresis_models")
+    plot_hysteresis_comparison(both, path, title=ctx.bike.name)
+    return (f"Multibody (ramps at {words(f'{a:g}' for a in accs)} m/s^2, no constant-speed check; its v_NSwo "
+            f"from rides on its own cycle): " + hysteresis_text(mb) + " Both models: " + both.conclusion()), rel
 
 
 def _ride_text(ride, ns_wobble) -> str:

@@ -35,7 +35,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from analysis.rides.hysteresis_fit import conclude
-from analysis.rides.hysteresis_result import HysteresisResult, SweepRun
+from analysis.rides.hysteresis_result import HysteresisComparison, HysteresisResult, SweepRun
 from analysis.rides.onset import band_envelope, detect_wobble
 from analysis.rides.wobble_cycle import WobbleCycleReference, wobble_cycle_reference
 from scenarios.profiles import there_and_back
@@ -88,7 +88,8 @@ def _analyse_sweep_run(res, a, start, turn, hold_s, settle_s, threshold_g, band,
     knots = (t_turn, t_turn + hold_s, t_turn + hold_s + abs(turn - start) / a)
     trace = {}
     if t.size < 64:
-        return SweepRun(a, res.status, None, None, None, None, None, None, None, 0.0, None, None, None, trace)
+        return SweepRun(a, res.status, None, None, None, None, None, None, None, 0.0, None, None, None, trace,
+                        fall_time_s=res.fall_time_s)
     ref = None if reference is None else reference.amplitude_at(v)
     ana = detect_wobble(t, res.lateral_acceleration_g, v, threshold_g, band, min_duration_s,
                         reference_g=ref, fraction=None if ref is None else fraction)
@@ -129,7 +130,8 @@ def _analyse_sweep_run(res, a, start, turn, hold_s, settle_s, threshold_g, band,
     return SweepRun(acceleration_m_s2=a, status=res.status, onset_speed_m_s=on_v, onset_time_s=on_t, onset_phase=on_ph,
                     disappearance_speed_m_s=off_v, disappearance_time_s=off_t, disappearance_phase=off_ph,
                     width_m_s=width, peak_g=ana.peak_g, frequency_hz=ana.dominant_frequency_hz,
-                    noise_floor_g=floor, predicted_onset_delay_m_s=pred, trace=trace, width_lower_bound_m_s=bound)
+                    noise_floor_g=floor, predicted_onset_delay_m_s=pred, trace=trace, width_lower_bound_m_s=bound,
+                    fall_time_s=res.fall_time_s)
 
 
 def quasi_static_check(model, speeds_m_s, state_below: dict, state_above: dict, kicks: Kicks | None,
@@ -284,7 +286,7 @@ def _resolve(scenario, kw: dict) -> HysteresisSetup:
 def _ramp_speeds(setup: HysteresisSetup, hopf: bool):
     """(reduced model, wobble Hopf info, wobble-cycle reference): the Hopf point in the ramp's speed
     range (or 2-30 m/s), start and turn speeds from it where not given (set on `setup`), and the
-    wobble cycle for the relative criterion."""
+    reduced model's wobble cycle (continuation) for the relative criterion."""
     from bikes.reduced import ReducedBicycle
 
     s = setup
@@ -314,6 +316,9 @@ def _ramp_speeds(setup: HysteresisSetup, hopf: bool):
     return reduced, hopf_info, reference
 
 
+MODEL_KINDS = ("reduced", "multibody")
+
+
 def _model(model_kind: str, reduced, bike):
     if model_kind == "reduced":
         return reduced
@@ -321,7 +326,19 @@ def _model(model_kind: str, reduced, bike):
         from bikes.multibody import MultibodyBicycle
 
         return MultibodyBicycle(bike, contact="tyre")
-    raise ValueError(f"model_kind must be 'reduced' or 'multibody', got {model_kind!r}")
+    raise ValueError(f"model_kind: got {model_kind!r}; must be one of {', '.join(MODEL_KINDS)}")
+
+
+def _model_reference(model_kind: str, setup: HysteresisSetup, reduced_reference, progress: bool, cache: bool):
+    """The wobble-cycle reference of the model itself: the reduced model's continuation, or the
+    multibody's constant-speed rides on its own cycle across the ramp's speeds (cached)."""
+    if reduced_reference is None or model_kind == "reduced":
+        return reduced_reference
+    from analysis.rides.wobble_cycle_rides import multibody_wobble_cycle_reference, ride_grid
+
+    grid = ride_grid(min(setup.start_m_s, setup.turn_m_s), max(setup.start_m_s, setup.turn_m_s))
+    return multibody_wobble_cycle_reference(setup.bike, reduced_reference, grid, band_hz=setup.band_hz,
+                                            progress=progress, cache=cache)
 
 
 def _quasi_static_runs(s: HysteresisSetup, model, runs, rides, reference, speeds_m_s) -> list[dict]:
@@ -353,7 +370,7 @@ def hysteresis_study(scenario=None, *, bike=None, overrides: dict | None = None,
                      progress: bool = True, hopf: bool = True, onset_fraction: float | None = None,
                      initial: dict | None = None, hold_end_s: float | None = None,
                      quasi_static_speeds_m_s: Sequence[float] | None = None,
-                     quasi_static_duration_s: float | None = None) -> HysteresisResult:
+                     quasi_static_duration_s: float | None = None, cache: bool = True):
     """Onset and disappearance speed of the wobble against the ramp acceleration (module doc).
 
     Either `scenario` (a sweep scenario: its bike, there-and-back speeds (t_start_s = settling
@@ -375,23 +392,46 @@ def hysteresis_study(scenario=None, *, bike=None, overrides: dict | None = None,
 
     `quasi_static_duration_s` > 0 (default: 0 without a scenario value) adds `quasi_static_check`
     at `quasi_static_speeds_m_s` (default: 7 speeds spanning the slowest closed loop), from states
-    of the slowest ride (end of the settling hold, end of the hold at the turn speed)."""
-    from tqdm import tqdm
+    of the slowest ride (end of the settling hold, end of the hold at the turn speed).
 
+    `model_kind`: "reduced" (the 12-state ODE), "multibody" (`MultibodyBicycle(bike, contact="tyre")`,
+    whose wobble-cycle reference comes from its own constant-speed rides on the cycle,
+    `analysis.rides.wobble_cycle_rides`, cached unless `cache=False`) or "both": the same study on
+    each, returned as a `HysteresisComparison`. A ride that falls is a result ("fell" with its time in
+    the run); the study goes on with the other accelerations."""
     setup = _resolve(scenario, dict(
         bike=bike, overrides=overrides, accelerations_m_s2=accelerations_m_s2, start_m_s=start_m_s,
         turn_m_s=turn_m_s, hold_s=hold_s, threshold_g=threshold_g, band_hz=band_hz, kicks=kicks,
         settle_s=settle_s, onset_fraction=onset_fraction, initial=initial, hold_end_s=hold_end_s,
         quasi_static_duration_s=quasi_static_duration_s))
-    reduced, hopf_info, reference = _ramp_speeds(setup, hopf)
+    kinds = MODEL_KINDS if model_kind == "both" else (model_kind,)
+    if any(k not in MODEL_KINDS for k in kinds):
+        raise ValueError(f"model_kind: got {model_kind!r}; must be one of {', '.join(MODEL_KINDS)}, both")
+    reduced, hopf_info, reduced_reference = _ramp_speeds(setup, hopf)
+    results = {}
+    for kind in kinds:
+        reference = _model_reference(kind, setup, reduced_reference, progress, cache)
+        results[kind] = _study_on(kind, setup, reduced, hopf_info, reference, min_duration_s, progress,
+                                  quasi_static_speeds_m_s)
+    if model_kind != "both":
+        return results[model_kind]
+    return HysteresisComparison(reduced=results["reduced"], multibody=results["multibody"])
+
+
+def _study_on(model_kind: str, s: HysteresisSetup, reduced, hopf_info, reference, min_duration_s: float,
+              progress: bool, quasi_static_speeds_m_s) -> HysteresisResult:
+    """The ramps (and the quasi-static check) of the resolved study `s` on one model."""
+    from tqdm import tqdm
+
     vh = hopf_info[0] if hopf_info else None
     slope = hopf_info[3] if hopf_info else None
-    model = _model(model_kind, reduced, setup.bike)
-    s = setup
+    model = _model(model_kind, reduced, s.bike)
+    # the multibody's rides take minutes: a bar of simulated time under the one over the ramps
+    options = {"progress": progress} if model_kind == "multibody" else {}
     runs, rides = [], []
-    for a in tqdm(s.accelerations_m_s2, desc="hysteresis", unit="ramp", disable=not progress):
+    for a in tqdm(s.accelerations_m_s2, desc=f"hysteresis ({model_kind})", unit="ramp", disable=not progress):
         prof = there_and_back(s.start_m_s, s.turn_m_s, a, s.hold_s, t_start_s=s.settle_s, hold_end_s=s.hold_end_s)
-        res = simulate_ride(model, prof, prof.duration_s, initial=dict(s.initial or {}), kicks=s.kicks)
+        res = simulate_ride(model, prof, prof.duration_s, initial=dict(s.initial or {}), kicks=s.kicks, **options)
         runs.append(_analyse_sweep_run(res, a, s.start_m_s, s.turn_m_s, s.hold_s, s.settle_s, s.threshold_g,
                                        s.band_hz, min_duration_s, vh, slope, reference, s.onset_fraction))
         rides.append(res)
@@ -406,4 +446,5 @@ def hysteresis_study(scenario=None, *, bike=None, overrides: dict | None = None,
         hopf_speed_m_s=vh, hopf_frequency_hz=None if hopf_info is None else float(hopf_info[1]),
         growth_slope_per_m_s=None if slope is None else float(slope), runs=runs, fit=fit, shrinks=shrinks,
         verdict=verdict, conclusion=text, onset_fraction=s.onset_fraction, reference=reference,
-        quasi_static=quasi, loop_vanishes=vanishes, settle_s=s.settle_s, hold_end_s=s.hold_end_s)
+        quasi_static=quasi, loop_vanishes=vanishes, settle_s=s.settle_s, hold_end_s=s.hold_end_s,
+        model_kind=model_kind)

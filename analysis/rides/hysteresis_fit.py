@@ -87,11 +87,13 @@ def _limits_text(limits: dict, reference_speed: float | None) -> str:
 
 def _skipped_note(runs) -> str:
     skipped = [r.acceleration_m_s2 for r in runs if r.width_m_s is None]
-    fell = [f"{r.acceleration_m_s2:g}" for r in runs if r.status != COMPLETED]
+    fell = [f"{r.acceleration_m_s2:g}" + ("" if getattr(r, "fall_time_s", None) is None else
+                                          f" (fell at t = {r.fall_time_s:.2f} s)")
+            for r in runs if r.status != COMPLETED]
     note = (f" Accelerations without a full loop (onset not on the approach ramp, no disappearance on the "
             f"return ramp, or the ride did not complete): {[f'{a:g}' for a in skipped]}." if skipped else "")
     if fell:
-        note += f" Rides that did not complete (fell/failed) at a = {fell} m/s^2."
+        note += f" Rides that did not complete (fell/failed) at a = {', '.join(fell)} m/s^2."
     return note
 
 

@@ -34,6 +34,12 @@ class SweepRun:
     predicted_onset_delay_m_s: float | None
     trace: dict = field(default_factory=dict, repr=False)  # decimated speed / envelope, for the plot
     width_lower_bound_m_s: float | None = None
+    fall_time_s: float | None = None  # the ride fell at this time (status "fell"): a result, the loop not closed
+
+    @property
+    def status_text(self) -> str:
+        """The status, with the time of a fall ("fell@312.4s")."""
+        return self.status if self.fall_time_s is None else f"fell@{self.fall_time_s:.1f}s"
 
     @property
     def closed(self) -> bool:
@@ -71,6 +77,7 @@ class HysteresisResult:
     loop_vanishes: bool | None = None  # the paper's open question: does the loop vanish as a -> 0?
     settle_s: float = 5.0
     hold_end_s: float = 3.0
+    model_kind: str = "reduced"  # "reduced" | "multibody"
 
     @property
     def reference_speed_m_s(self) -> float | None:
@@ -93,7 +100,8 @@ class HysteresisResult:
                 "threshold_g": None if self.onset_fraction is not None else self.threshold_g,
                 "onset_fraction": self.onset_fraction, "criterion": self.criterion,
                 "band_hz": list(self.band_hz), "kicks": self.kicks,
-                "model": self.model, "hopf_speed_m_s": self.hopf_speed_m_s, "hopf_frequency_hz": self.hopf_frequency_hz,
+                "model": self.model, "model_kind": self.model_kind, "hopf_speed_m_s": self.hopf_speed_m_s,
+                "hopf_frequency_hz": self.hopf_frequency_hz,
                 "growth_slope_per_m_s": self.growth_slope_per_m_s,
                 "ns_wobble_m_s": None if self.reference is None else self.reference.ns_speed_m_s,
                 "reference_speed_m_s": self.reference_speed_m_s,
@@ -106,11 +114,11 @@ class HysteresisResult:
         def f(x, fmt="{:.3f}"):
             return "-" if x is None else fmt.format(x)
 
-        head = (f"{'a [m/s^2]':>10} {'status':>9} {'onset [m/s]':>12} {'(phase)':>9} {'gone [m/s]':>11} {'(phase)':>9} "
-                f"{'width [m/s]':>12} {'width >=':>9} {'pred. delay':>12} {'peak [g]':>9} {'f [Hz]':>7}")
+        head = (f"{'a [m/s^2]':>10} {'status':>12} {'onset [m/s]':>12} {'(phase)':>9} {'gone [m/s]':>11} "
+                f"{'(phase)':>9} {'width [m/s]':>12} {'width >=':>9} {'pred. delay':>12} {'peak [g]':>9} {'f [Hz]':>7}")
         lines = [head, "-" * len(head)]
         for r in self.runs:
-            lines.append(f"{r.acceleration_m_s2:>10.3g} {r.status:>9} {f(r.onset_speed_m_s):>12} "
+            lines.append(f"{r.acceleration_m_s2:>10.3g} {r.status_text:>12} {f(r.onset_speed_m_s):>12} "
                          f"{r.onset_phase or '-':>9} "
                          f"{f(r.disappearance_speed_m_s):>11} {r.disappearance_phase or '-':>9} {f(r.width_m_s):>12} "
                          f"{f(r.width_lower_bound_m_s):>9} {f(r.predicted_onset_delay_m_s):>12} {r.peak_g:>9.2f} "
@@ -126,4 +134,130 @@ class HysteresisResult:
         for q in self.quasi_static:
             lines.append(f"{q['speed_m_s']:>8.3f} {q['level_from_below']:>20.3f} {q['level_from_above']:>20.3f} "
                          f"{str(q['same_state']):>11}")
+        return "\n".join(lines)
+
+
+def _diff(a, b):
+    return None if a is None or b is None else float(b) - float(a)
+
+
+AGREE_M_S = 0.1  # issue 13.3: the two models' slowest-ramp onset and disappearance agree within this
+
+
+@dataclass
+class HysteresisComparison:
+    """The same hysteresis study on the reduced ODE and on the multibody (`hysteresis_study(...,
+    model_kind="both")`): each model's result, side by side per acceleration, each model's a -> 0
+    limits and reference speed (v_NSwo of its own wobble cycle), and the differences multibody -
+    reduced."""
+
+    reduced: HysteresisResult
+    multibody: HysteresisResult
+
+    def models(self) -> dict:
+        return {"reduced": self.reduced, "multibody": self.multibody}
+
+    def rows(self) -> list[dict]:
+        """Per acceleration: onset, disappearance, width (phases, status) of each model and their
+        differences (multibody - reduced; None where either is missing)."""
+        mb = {r.acceleration_m_s2: r for r in self.multibody.runs}
+        out = []
+        for r in self.reduced.runs:
+            m = mb.get(r.acceleration_m_s2)
+            row = {"acceleration_m_s2": r.acceleration_m_s2}
+            for key, run in (("reduced", r), ("multibody", m)):
+                row[key] = None if run is None else {
+                    "status": run.status, "fall_time_s": run.fall_time_s, "onset_m_s": run.onset_speed_m_s,
+                    "onset_phase": run.onset_phase, "disappearance_m_s": run.disappearance_speed_m_s,
+                    "disappearance_phase": run.disappearance_phase, "width_m_s": run.width_m_s}
+            for q in ("onset_m_s", "disappearance_m_s", "width_m_s"):
+                row[f"difference_{q}"] = None if m is None else _diff(row["reduced"][q], row["multibody"][q])
+            out.append(row)
+        return out
+
+    def limits(self) -> dict:
+        """Each model's a -> 0 limits of onset, disappearance and width, its reference speed and verdict."""
+        out = {}
+        for key, res in self.models().items():
+            out[key] = {"onset_limit_m_s": res.fit.get("onset_limit_m_s"),
+                        "disappearance_limit_m_s": res.fit.get("disappearance_limit_m_s"),
+                        "width_limit_m_s": res.fit.get("width_limit_m_s"),
+                        "reference_speed_m_s": res.reference_speed_m_s, "verdict": res.verdict,
+                        "loop_vanishes": res.loop_vanishes}
+        out["difference"] = {k: _diff(out["reduced"][k], out["multibody"][k])
+                             for k in ("onset_limit_m_s", "disappearance_limit_m_s", "width_limit_m_s",
+                                       "reference_speed_m_s")}
+        return out
+
+    def slowest(self) -> dict:
+        """The slowest ramp both models closed: its differences and whether they are within AGREE_M_S;
+        and the same differences with each onset and disappearance taken relative to its model's own
+        reference speed (what is left once the models' different wobble cycles are accounted for)."""
+        both = [r for r in self.rows() if r["multibody"] and r["reduced"]["width_m_s"] is not None
+                and r["multibody"]["width_m_s"] is not None]
+        if not both:
+            return {"acceleration_m_s2": None, "agree": None,
+                    "note": "no acceleration at which both models closed the loop"}
+        r = min(both, key=lambda x: x["acceleration_m_s2"])
+        d_ref = self.limits()["difference"]["reference_speed_m_s"]
+        d_on, d_off = r["difference_onset_m_s"], r["difference_disappearance_m_s"]
+        rel = (None, None) if d_ref is None else (d_on - d_ref, d_off - d_ref)
+        return {"acceleration_m_s2": r["acceleration_m_s2"], "difference_onset_m_s": d_on,
+                "difference_disappearance_m_s": d_off, "agree": abs(d_on) <= AGREE_M_S and abs(d_off) <= AGREE_M_S,
+                "tolerance_m_s": AGREE_M_S, "difference_reference_speed_m_s": d_ref,
+                "difference_onset_relative_to_reference_m_s": rel[0],
+                "difference_disappearance_relative_to_reference_m_s": rel[1]}
+
+    def conclusion(self) -> str:
+        s = self.slowest()
+        head = (f"Reduced: {self.reduced.verdict}; multibody: {self.multibody.verdict}. ")
+        if s["acceleration_m_s2"] is None:
+            return head + "The models cannot be compared at a closed loop: " + s["note"] + "."
+        a = s["acceleration_m_s2"]
+        text = (f"At the slowest ramp both closed (a = {a:g} m/s^2) the multibody's onset is "
+                f"{s['difference_onset_m_s']:+.3f} m/s and its disappearance {s['difference_disappearance_m_s']:+.3f} "
+                f"m/s from the reduced model's: ")
+        if s["agree"]:
+            return head + text + f"they agree within {AGREE_M_S:g} m/s."
+        text += f"they differ by more than {AGREE_M_S:g} m/s."
+        d_ref = s["difference_reference_speed_m_s"]
+        if d_ref is not None:
+            text += (f" The models' own wobble cycles lose stability (v_NSwo) {d_ref:+.3f} m/s apart; relative to "
+                     f"its own v_NSwo each onset differs by {s['difference_onset_relative_to_reference_m_s']:+.3f} m/s "
+                     f"and each disappearance by {s['difference_disappearance_relative_to_reference_m_s']:+.3f} m/s.")
+        return head + text
+
+    def to_dict(self) -> dict:
+        return {"models": {k: v.to_dict() for k, v in self.models().items()}, "side_by_side": self.rows(),
+                "limits": self.limits(), "slowest_closed": self.slowest(), "conclusion": self.conclusion()}
+
+    def table(self) -> str:
+        def f(x):
+            return "-" if x is None else f"{x:.3f}"
+
+        def cell(run, key):
+            if run is None:
+                return "-"
+            phase = run[key.replace("_m_s", "_phase")] if key != "width_m_s" else None
+            val = f(run[key])
+            if run["status"] != "completed" and key == "disappearance_m_s":
+                return "fell" if run["fall_time_s"] is None else f"fell@{run['fall_time_s']:.0f}s"
+            return val if phase in (None, "approach", "return") else f"{val}({phase})"
+
+        head = (f"{'a [m/s^2]':>10} | {'onset red':>10} {'onset mb':>10} {'diff':>7} | {'gone red':>10} "
+                f"{'gone mb':>10} {'diff':>7} | {'width red':>9} {'width mb':>9} {'diff':>7}")
+        lines = [head, "-" * len(head)]
+        for r in self.rows():
+            red, mb = r["reduced"], r["multibody"]
+            lines.append(f"{r['acceleration_m_s2']:>10.3g} | {cell(red, 'onset_m_s'):>10} {cell(mb, 'onset_m_s'):>10} "
+                         f"{f(r['difference_onset_m_s']):>7} | {cell(red, 'disappearance_m_s'):>10} "
+                         f"{cell(mb, 'disappearance_m_s'):>10} {f(r['difference_disappearance_m_s']):>7} | "
+                         f"{f(red['width_m_s']):>9} {f(None if mb is None else mb['width_m_s']):>9} "
+                         f"{f(r['difference_width_m_s']):>7}")
+        lim = self.limits()
+        for name, key in (("onset a->0", "onset_limit_m_s"), ("gone a->0", "disappearance_limit_m_s"),
+                          ("width a->0", "width_limit_m_s"), ("v_NSwo (own cycle)", "reference_speed_m_s")):
+            lines.append(f"{name:>18}: reduced {f(lim['reduced'][key])}, multibody {f(lim['multibody'][key])}, "
+                         f"difference {f(lim['difference'][key])} m/s")
+        lines.append(f"{'verdict':>18}: reduced {lim['reduced']['verdict']}, multibody {lim['multibody']['verdict']}")
         return "\n".join(lines)

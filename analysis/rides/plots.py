@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.plots import new_figure, save_png
-from analysis.rides.hysteresis_result import HysteresisResult
+from analysis.rides.hysteresis_result import HysteresisComparison, HysteresisResult
 from analysis.rides.onset import spectrogram
 from analysis.rides.ride import RideResult
 
@@ -71,7 +71,8 @@ def _loops_panel(a0, result: HysteresisResult, title: str) -> None:
         a0.plot(vq, [q["level_from_above"] for q in qs], "kx", ms=5, label="constant speed, from above")
     ref = result.reference_speed_m_s
     if ref is not None:
-        lab = "v_NSwo (continuation)" if rel and result.reference.ns_speed_m_s is not None else "wobble Hopf"
+        how = "rides on its cycle" if result.model_kind == "multibody" else "continuation"
+        lab = f"v_NSwo ({how})" if rel and result.reference.ns_speed_m_s is not None else "wobble Hopf"
         a0.axvline(ref, ls="--", color="0.4", lw=1, label=f"{lab} {ref:.3f} m/s")
     a0.set(xlabel="speed [m/s]", ylabel="envelope / wobble-cycle amplitude" if rel else "wobble-band envelope [g]",
            yscale="linear" if rel else "log", title=title or f"{result.bike}: wobble along the ramps")
@@ -138,4 +139,41 @@ def plot_hysteresis(result: HysteresisResult, path, title: str = "") -> Path:
     fig, ax = new_figure(1, 2, (13, 4.8))
     _loops_panel(ax[0, 0], result, title)
     _speeds_panel(ax[0, 1], result)
+    return save_png(fig, path)
+
+
+def _comparison_speeds_panel(ax, comparison: HysteresisComparison) -> None:
+    """Onset and disappearance speeds of both models against the acceleration (reduced: solid,
+    multibody: dashed), with each model's own v_NSwo."""
+    shown = []
+    for (key, res), ls in zip(comparison.models().items(), ("-", "--")):
+        acc = np.array([r.acceleration_m_s2 for r in res.runs])
+        on = np.array([np.nan if r.onset_phase != "approach" else r.onset_speed_m_s for r in res.runs], float)
+        off = np.array([np.nan if r.disappearance_phase != "return" else r.disappearance_speed_m_s
+                        for r in res.runs], float)
+        ax.semilogx(acc, on, "v" + ls, color="C3", label=f"onset, {key}")
+        ax.semilogx(acc, off, "^" + ls, color="C2", label=f"disappearance, {key}")
+        fell = [(r.acceleration_m_s2, r.onset_speed_m_s or res.start_m_s) for r in res.runs if r.status == "fell"]
+        if fell:
+            ax.semilogx(*zip(*fell), "kx", ms=8, label=f"fell, {key}")
+        ref = res.reference_speed_m_s
+        if ref is not None:
+            ax.axhline(ref, ls=ls, color="0.4", lw=1, label=f"v_NSwo {key} {ref:.3f} m/s")
+            shown.append(ref)
+        shown += [x for x in np.concatenate([on, off]) if np.isfinite(x)]
+    if shown:
+        ax.set_ylim(min(shown) - 0.15, max(shown) + 0.15)
+    lim = comparison.limits()
+    ax.set(xlabel="acceleration [m/s^2]", ylabel="speed [m/s]",
+           title=f"verdict: reduced {lim['reduced']['verdict']}, multibody {lim['multibody']['verdict']}")
+    ax.legend(fontsize=7, loc="best")
+
+
+def plot_hysteresis_comparison(comparison: HysteresisComparison, path, title: str = "") -> Path:
+    """Both models on one figure: (left, middle) each model's wobble level against speed on every
+    ramp; (right) the onset and disappearance speeds of both against the acceleration."""
+    fig, ax = new_figure(1, 3, (18, 4.8))
+    for k, (key, res) in enumerate(comparison.models().items()):
+        _loops_panel(ax[0, k], res, f"{title + ': ' if title else ''}{res.bike}, {key} model")
+    _comparison_speeds_panel(ax[0, 2], comparison)
     return save_png(fig, path)
