@@ -263,9 +263,8 @@ def _multibody_hysteresis(ctx: Context, scenario, bike_file: str, reduced, rows:
     if not accs or scenario is None:
         return ("Multibody: the same study on the Exudyn model (its own wobble-cycle reference from constant-speed "
                 "rides on its cycle) is in `shimmy report --full` (its ramps 0.001-0.005 m/s^2 are ~3000 s of ride, "
-                "6-12 min) and in `shimmy hysteresis --model both`; measured side by side in docs/cross-check.md "
-                "(slowest ramp 0.002 m/s^2: onset +0.100, disappearance +0.239 m/s on the multibody, its v_NSwo "
-                "+0.172 m/s later by the geometry of its full-size cycle)."), None
+                "6-12 min) and in `shimmy hysteresis --model both`; not run in this mode (measured side by side in "
+                "docs/cross-check.md, \"Hysteresis on both models\")."), None
     ctx.say("multibody hysteresis ramps at " + words(f"{a:g}" for a in accs) + " m/s^2")
     k_beta = {"k_beta_Nm_rad": ctx.bike.frame_twist.stiffness_Nm_rad}
     mb = hysteresis_study(scenario, bike=bike_file, overrides=k_beta, accelerations_m_s2=list(accs),

@@ -203,7 +203,9 @@ class HysteresisComparison:
         d_on, d_off = r["difference_onset_m_s"], r["difference_disappearance_m_s"]
         rel = (None, None) if d_ref is None else (d_on - d_ref, d_off - d_ref)
         return {"acceleration_m_s2": r["acceleration_m_s2"], "difference_onset_m_s": d_on,
-                "difference_disappearance_m_s": d_off, "agree": abs(d_on) <= AGREE_M_S and abs(d_off) <= AGREE_M_S,
+                "difference_disappearance_m_s": d_off, "onset_agrees": abs(d_on) <= AGREE_M_S,
+                "disappearance_agrees": abs(d_off) <= AGREE_M_S,
+                "agree": abs(d_on) <= AGREE_M_S and abs(d_off) <= AGREE_M_S,
                 "tolerance_m_s": AGREE_M_S, "difference_reference_speed_m_s": d_ref,
                 "difference_onset_relative_to_reference_m_s": rel[0],
                 "difference_disappearance_relative_to_reference_m_s": rel[1]}
@@ -219,7 +221,9 @@ class HysteresisComparison:
                 f"m/s from the reduced model's: ")
         if s["agree"]:
             return head + text + f"they agree within {AGREE_M_S:g} m/s."
-        text += f"they differ by more than {AGREE_M_S:g} m/s."
+        word = {True: "agrees", False: "differs"}
+        text += (f"the onset {word[s['onset_agrees']]} and the disappearance {word[s['disappearance_agrees']]} "
+                 f"within {AGREE_M_S:g} m/s.")
         d_ref = s["difference_reference_speed_m_s"]
         if d_ref is not None:
             text += (f" The models' own wobble cycles lose stability (v_NSwo) {d_ref:+.3f} m/s apart; relative to "
