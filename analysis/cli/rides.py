@@ -147,7 +147,9 @@ def _print_comparison(comparison, plot) -> None:
         print(f"== {key} ==")
         _print_hysteresis(result, None)
         print()
-    print("== side by side (diff = multibody - reduced; each model's criterion uses its own wobble cycle) ==")
+    own = ("; each model's criterion uses its own wobble cycle" if comparison.reduced.onset_fraction is not None
+           else "")
+    print(f"== side by side (diff = multibody - reduced{own}) ==")
     print(comparison.table())
     print(comparison.conclusion())
     if plot:

@@ -245,7 +245,7 @@ class HysteresisComparison:
             phase = run[key.replace("_m_s", "_phase")] if key != "width_m_s" else None
             val = f(run[key])
             if run["status"] != "completed" and key == "disappearance_m_s":
-                return "fell" if run["fall_time_s"] is None else f"fell@{run['fall_time_s']:.0f}s"
+                return run["status"] if run["fall_time_s"] is None else f"fell@{run['fall_time_s']:.1f}s"
             return val if phase in (None, "approach", "return") else f"{val}({phase})"
 
         head = (f"{'a [m/s^2]':>10} | {'onset red':>10} {'onset mb':>10} {'diff':>7} | {'gone red':>10} "

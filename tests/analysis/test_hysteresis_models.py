@@ -92,7 +92,7 @@ def test_comparison_side_by_side_differences_and_falls():
     assert slow["difference_reference_speed_m_s"] == pytest.approx(0.172)
     assert slow["difference_onset_relative_to_reference_m_s"] == pytest.approx(0.12 - 0.172)
     text = cmp.table()
-    assert "fell@123s" in text and "v_NSwo (own cycle)" in text
+    assert "fell@123.4s" in text and "v_NSwo (own cycle)" in text
     d = json.loads(json.dumps(cmp.to_dict(), allow_nan=True))
     assert set(d["models"]) == {"reduced", "multibody"} and d["models"]["multibody"]["model_kind"] == "multibody"
 
@@ -106,6 +106,34 @@ def test_a_multibody_fall_is_a_result_and_the_study_goes_on():
     assert [r.status for r in study.runs] == ["fell", "fell"]
     assert all(0 < r.fall_time_s < 14.0 for r in study.runs)
     assert "fell at t = " in study.conclusion and study.verdict == "undetermined"
+
+
+def test_rides_reference_sign_changes_and_cache_round_trip(tmp_path, monkeypatch):
+    """NS speeds from the sign changes of the weave growth rate (linear interpolation, grid bracket);
+    the cached entry gives the same reference back, and a second call does not ride again."""
+    from analysis.rides import wobble_cycle_rides as wcr
+    from analysis.rides.wobble_cycle import WobbleCycleReference
+
+    ns, brackets = wcr._sign_changes(np.array([14.3, 14.4, 14.5]), np.array([0.02, 0.01, -0.03]))
+    assert ns == [pytest.approx(14.425)] and brackets == [[14.4, 14.5]]
+    calls = []
+
+    def fake(model, start, speeds, duration_s, band_hz, progress):
+        calls.append(list(speeds))
+        v = np.asarray(speeds, float)
+        return WobbleCycleReference(13.23, v, 0.3 * v - 3.7, np.full(v.size, 7.9), v > 14.42, [14.425], [],
+                                    weave_growth_per_s=14.425 - v, ns_brackets_m_s=[[14.4, 14.5]], cost={"rides": 3})
+
+    monkeypatch.setenv("SHIMMY_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(wcr, "cycle_reference_from_rides", fake)
+    bike = load_bike(BIKE, K_BETA)
+    a = wcr.multibody_wobble_cycle_reference(bike, None, [14.3, 14.4, 14.5])
+    b = wcr.multibody_wobble_cycle_reference(bike, None, [14.3, 14.4, 14.5])
+    assert len(calls) == 1 and list((tmp_path / "wobble_cycle").glob("*.json"))
+    assert b.ns_speed_m_s == a.ns_speed_m_s and np.array_equal(b.amplitude_g, a.amplitude_g)
+    assert np.array_equal(b.weave_growth_per_s, a.weave_growth_per_s) and b.source == a.source
+    wcr.multibody_wobble_cycle_reference(bike, None, [14.3, 14.4, 14.5], cache=False)
+    assert len(calls) == 2
 
 
 def test_unknown_model_kind_names_the_field():
