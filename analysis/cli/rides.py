@@ -161,7 +161,7 @@ def _cmd_hysteresis(args) -> int:
                                 plot_hysteresis_comparison)
 
     kwargs = _hysteresis_options(args)
-    kwargs["model_kind"] = args.model
+    kwargs["model_kind"], kwargs["workers"] = args.model, int(args.workers)
     overrides = parse_overrides(args.set, k_beta=args.k_beta)
     if args.bike is not None:
         bike_from_args(args)  # --bike, --set and --k-beta checked before the ramps start
@@ -221,6 +221,9 @@ def add_cli(subparsers) -> None:
     p.add_argument("--quasi-static", type=float, metavar="SECONDS",
                    help="constant-speed check across the slowest loop from both sides, SECONDS per run, 0: off "
                         "(default: the scenario's [sweep] quasi_static_duration_s)")
+    p.add_argument("--workers", type=number("workers"), default=1, metavar="N",
+                   help="run each model's ramps on N processes of the sweep engine (default 1: one after the "
+                        "other; the multibody's slow ramps take minutes each)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the study as JSON on stdout")
     output_option(p, "--plot", "file", metavar="FILE.png", help="onset and disappearance speeds against acceleration")

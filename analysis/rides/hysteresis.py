@@ -28,6 +28,7 @@ disappearance and width come from `power_law_limit`.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any, Sequence
@@ -35,8 +36,9 @@ from typing import Any, Sequence
 import numpy as np
 
 from analysis.rides.hysteresis_fit import conclude
-from analysis.rides.hysteresis_result import HysteresisComparison, HysteresisResult, SweepRun
-from analysis.rides.onset import band_envelope, detect_wobble
+from analysis.rides.hysteresis_ramps import RampTask, run_ramps
+from analysis.rides.hysteresis_result import HysteresisComparison, HysteresisResult
+from analysis.rides.onset import band_envelope
 from analysis.rides.wobble_cycle import WobbleCycleReference, wobble_cycle_reference
 from scenarios.profiles import there_and_back
 from scenarios.ride import Kicks, simulate_ride
@@ -68,70 +70,6 @@ def _wobble_hopf(model, lo: float, hi: float):
     h = 0.02
     slope = abs(re_at(p.speed_m_s + h) - re_at(p.speed_m_s - h)) / (2 * h)
     return p.speed_m_s, p.frequency_hz, p.stable_above, slope
-
-
-def _phase(t, knots):
-    t_turn, t_hold_end, t_back = knots
-    if t < t_turn:
-        return "approach"
-    if t < t_hold_end:
-        return "hold"
-    if t <= t_back:
-        return "return"
-    return "end"
-
-
-def _analyse_sweep_run(res, a, start, turn, hold_s, settle_s, threshold_g, band, min_duration_s, hopf_speed, slope,
-                       reference=None, fraction=None):
-    t, v = res.t_s, res.speed_m_s
-    t_turn = settle_s + abs(turn - start) / a
-    knots = (t_turn, t_turn + hold_s, t_turn + hold_s + abs(turn - start) / a)
-    trace = {}
-    if t.size < 64:
-        return SweepRun(a, res.status, None, None, None, None, None, None, None, 0.0, None, None, None, trace,
-                        fall_time_s=res.fall_time_s)
-    ref = None if reference is None else reference.amplitude_at(v)
-    ana = detect_wobble(t, res.lateral_acceleration_g, v, threshold_g, band, min_duration_s,
-                        reference_g=ref, fraction=None if ref is None else fraction)
-    level = ana.envelope_g if ref is None else ana.envelope_g / ref
-    step = max(1, int(round(0.05 / float(np.median(np.diff(t))))))
-    trace = {"speed_m_s": v[::step].tolist(), "envelope_g": ana.envelope_g[::step].tolist(),
-             "level": level[::step].tolist(), "t_s": t[::step].tolist()}
-    onset = ana.onset
-    on_v = on_t = on_ph = off_v = off_t = off_ph = width = bound = None
-    up = turn > start
-    if onset is not None:
-        on_t, on_v, on_ph = onset.t_start_s, onset.speed_start_m_s, _phase(onset.t_start_s, knots)
-        after = [e for e in ana.episodes if e.t_start_s >= onset.t_start_s]
-        last = after[-1]
-        if res.status != COMPLETED:
-            off_ph = res.status  # fell / failed: the loop is not closed
-        elif last.t_end_s is not None:
-            off_t, off_v, off_ph = last.t_end_s, last.speed_end_m_s, _phase(last.t_end_s, knots)
-        else:
-            off_ph = "never"
-        if on_ph == "approach" and off_ph == "return":  # "end": still on after the ramp, loop not closed
-            width = (on_v - off_v) if up else (off_v - on_v)
-        else:
-            on_eff = on_v if on_ph == "approach" else (turn if on_ph == "hold" else None)
-            off_eff = off_v if off_ph == "return" else (start if off_ph in ("end", "never") else None)
-            if on_eff is not None and off_eff is not None:
-                bound = (on_eff - off_eff) if up else (off_eff - on_eff)
-    # noise floor: median level on the approach while the ramp has not reached the Hopf speed (or,
-    # if the ramp does not cross it, over the second half of the settling hold)
-    crosses = hopf_speed is not None and min(start, turn) < hopf_speed < max(start, turn)
-    crossing_t = (settle_s + abs(hopf_speed - start) / a) if crosses else None
-    t_floor_end = crossing_t if crossing_t is not None else settle_s
-    sel = (t > 0.5 * settle_s) & (t < t_floor_end)
-    floor = float(np.median(ana.envelope_g[sel])) if sel.sum() > 16 else None
-    pred = None
-    if ref is None and crossing_t is not None and slope and floor and floor < threshold_g:
-        pred = math.sqrt(2 * a * math.log(threshold_g / floor) / slope)
-    return SweepRun(acceleration_m_s2=a, status=res.status, onset_speed_m_s=on_v, onset_time_s=on_t, onset_phase=on_ph,
-                    disappearance_speed_m_s=off_v, disappearance_time_s=off_t, disappearance_phase=off_ph,
-                    width_m_s=width, peak_g=ana.peak_g, frequency_hz=ana.dominant_frequency_hz,
-                    noise_floor_g=floor, predicted_onset_delay_m_s=pred, trace=trace, width_lower_bound_m_s=bound,
-                    fall_time_s=res.fall_time_s)
 
 
 def quasi_static_check(model, speeds_m_s, state_below: dict, state_above: dict, kicks: Kicks | None,
@@ -175,11 +113,6 @@ def quasi_static_check(model, speeds_m_s, state_below: dict, state_above: dict, 
             frac = (criterion - lv[k]) / (lv[k + 1] - lv[k])
             rows[0]["quasi_static_onset_m_s"] = float(vs[k] + frac * (vs[k + 1] - vs[k]))
     return rows
-
-
-def _state_at(res, t: float) -> dict:
-    k = int(np.clip(np.searchsorted(res.t_s, t), 0, res.t_s.size - 1))
-    return {name: float(x) for name, x in zip(res.state_names, res.states[:, k])}
 
 
 @dataclass
@@ -341,25 +274,22 @@ def _model_reference(model_kind: str, setup: HysteresisSetup, reduced_reference,
                                             progress=progress, cache=cache)
 
 
-def _quasi_static_runs(s: HysteresisSetup, model, runs, rides, reference, speeds_m_s) -> list[dict]:
+def _quasi_static_runs(s: HysteresisSetup, model, runs, states, reference, speeds_m_s) -> list[dict]:
     """`quasi_static_check` across the slowest ramp's loop, from its states at the end of the
     settling hold and of the hold at the turn speed ([] when off or without a closed loop)."""
     if s.quasi_static_duration_s <= 0:
         return []
     k = int(np.argmin(s.accelerations_m_s2))
-    res, run = rides[k], runs[k]
-    t_turn = s.settle_s + abs(s.turn_m_s - s.start_m_s) / s.accelerations_m_s2[k]
-    if res.status != COMPLETED or res.states is None:
+    if states[k] is None:  # the slowest ride did not complete
         return []
-    speeds = speeds_m_s
+    run, speeds = runs[k], speeds_m_s
     if speeds is None and run.width_m_s is not None:
         lo_v, hi_v = sorted((run.onset_speed_m_s, run.disappearance_speed_m_s))
         speeds = np.linspace(lo_v, hi_v, 7)
     if speeds is None:
         return []
-    return quasi_static_check(model, speeds, _state_at(res, s.settle_s), _state_at(res, t_turn + s.hold_s),
-                              s.kicks, s.quasi_static_duration_s, s.band_hz, reference,
-                              s.onset_fraction if reference is not None else s.threshold_g)
+    return quasi_static_check(model, speeds, states[k][0], states[k][1], s.kicks, s.quasi_static_duration_s,
+                              s.band_hz, reference, s.onset_fraction if reference is not None else s.threshold_g)
 
 
 def hysteresis_study(scenario=None, *, bike=None, overrides: dict | None = None,
@@ -370,7 +300,7 @@ def hysteresis_study(scenario=None, *, bike=None, overrides: dict | None = None,
                      progress: bool = True, hopf: bool = True, onset_fraction: float | None = None,
                      initial: dict | None = None, hold_end_s: float | None = None,
                      quasi_static_speeds_m_s: Sequence[float] | None = None,
-                     quasi_static_duration_s: float | None = None, cache: bool = True):
+                     quasi_static_duration_s: float | None = None, cache: bool = True, workers: int = 1):
     """Onset and disappearance speed of the wobble against the ramp acceleration (module doc).
 
     Either `scenario` (a sweep scenario: its bike, there-and-back speeds (t_start_s = settling
@@ -398,7 +328,8 @@ def hysteresis_study(scenario=None, *, bike=None, overrides: dict | None = None,
     whose wobble-cycle reference comes from its own constant-speed rides on the cycle,
     `analysis.rides.wobble_cycle_rides`, cached unless `cache=False`) or "both": the same study on
     each, returned as a `HysteresisComparison`. A ride that falls is a result ("fell" with its time in
-    the run); the study goes on with the other accelerations."""
+    the run); the study goes on with the other accelerations. `workers` > 1: the ramps of each model
+    on that many processes of the sweep engine (`hysteresis_ramps.run_ramps`)."""
     setup = _resolve(scenario, dict(
         bike=bike, overrides=overrides, accelerations_m_s2=accelerations_m_s2, start_m_s=start_m_s,
         turn_m_s=turn_m_s, hold_s=hold_s, threshold_g=threshold_g, band_hz=band_hz, kicks=kicks,
@@ -412,30 +343,26 @@ def hysteresis_study(scenario=None, *, bike=None, overrides: dict | None = None,
     for kind in kinds:
         reference = _model_reference(kind, setup, reduced_reference, progress, cache)
         results[kind] = _study_on(kind, setup, reduced, hopf_info, reference, min_duration_s, progress,
-                                  quasi_static_speeds_m_s)
+                                  quasi_static_speeds_m_s, workers)
     if model_kind != "both":
         return results[model_kind]
     return HysteresisComparison(reduced=results["reduced"], multibody=results["multibody"])
 
 
 def _study_on(model_kind: str, s: HysteresisSetup, reduced, hopf_info, reference, min_duration_s: float,
-              progress: bool, quasi_static_speeds_m_s) -> HysteresisResult:
+              progress: bool, quasi_static_speeds_m_s, workers: int = 1) -> HysteresisResult:
     """The ramps (and the quasi-static check) of the resolved study `s` on one model."""
-    from tqdm import tqdm
-
     vh = hopf_info[0] if hopf_info else None
     slope = hopf_info[3] if hopf_info else None
     model = _model(model_kind, reduced, s.bike)
+    settings = {"start_m_s": s.start_m_s, "turn_m_s": s.turn_m_s, "hold_s": s.hold_s, "settle_s": s.settle_s,
+                "hold_end_s": s.hold_end_s, "threshold_g": s.threshold_g, "onset_fraction": s.onset_fraction,
+                "band_hz": list(s.band_hz), "min_duration_s": min_duration_s, "initial": s.initial,
+                "kicks": dataclasses.asdict(s.kicks)}
     # the multibody's rides take minutes: a bar of simulated time under the one over the ramps
-    options = {"progress": progress} if model_kind == "multibody" else {}
-    runs, rides = [], []
-    for a in tqdm(s.accelerations_m_s2, desc=f"hysteresis ({model_kind})", unit="ramp", disable=not progress):
-        prof = there_and_back(s.start_m_s, s.turn_m_s, a, s.hold_s, t_start_s=s.settle_s, hold_end_s=s.hold_end_s)
-        res = simulate_ride(model, prof, prof.duration_s, initial=dict(s.initial or {}), kicks=s.kicks, **options)
-        runs.append(_analyse_sweep_run(res, a, s.start_m_s, s.turn_m_s, s.hold_s, s.settle_s, s.threshold_g,
-                                       s.band_hz, min_duration_s, vh, slope, reference, s.onset_fraction))
-        rides.append(res)
-    quasi = _quasi_static_runs(s, model, runs, rides, reference, quasi_static_speeds_m_s)
+    task = RampTask(model_kind, s.bike, settings, vh, slope, reference, progress=progress)
+    runs, states = run_ramps(task, s.accelerations_m_s2, workers, progress, model)
+    quasi = _quasi_static_runs(s, model, runs, states, reference, quasi_static_speeds_m_s)
     ref_speed = reference.ns_speed_m_s if reference is not None and reference.ns_speed_m_s is not None else vh
     fit, shrinks, verdict, text, vanishes = conclude(runs, ref_speed, quasi)
     return HysteresisResult(

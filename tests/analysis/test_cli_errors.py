@@ -54,6 +54,7 @@ def run(argv, capsys):
     (["hysteresis", "--speeds", "13,13"], "--speeds"),
     (["hysteresis", "--onset-fraction", "0.5", "--threshold", "0.2"], "--threshold"),
     (["hysteresis", "--model", "rigid"], "--model"),
+    (["hysteresis", "--workers", "0"], "--workers"),
     (["scenario", "run", "downhill", "--model", "bogus"], "--model"),
     (["sweep", "frequency-map", "--speeds", "0,10"], "--speeds"),
     (["sweep", "frequency-map", "--workers", "0"], "--workers"),

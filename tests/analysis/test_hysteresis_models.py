@@ -136,6 +136,20 @@ def test_rides_reference_sign_changes_and_cache_round_trip(tmp_path, monkeypatch
     assert len(calls) == 2
 
 
+def test_ramps_on_the_sweep_engines_workers_equal_the_serial_ramps():
+    """`workers=2`: the same rides (same kicks, seeds) on two processes give the same runs, on the
+    reduced model (benchmark down-sweep through its wobble Hopf point) and on the multibody (falls)."""
+    kw = dict(bike="benchmark", overrides=K_BETA, accelerations_m_s2=[0.2, 0.5], start_m_s=13.5, turn_m_s=10.5,
+              hold_s=3.0, progress=False)
+    serial, parallel = (hysteresis_study(**kw, workers=w) for w in (1, 2))
+    assert serial.runs[0].onset_speed_m_s is not None
+    assert [r.to_dict() for r in parallel.runs] == [r.to_dict() for r in serial.runs]
+    fall = dict(bike=BIKE, overrides=K_BETA, start_m_s=11.0, turn_m_s=11.5, accelerations_m_s2=[0.5, 1.0], hold_s=2.0,
+                threshold_g=0.2, initial={"roll_rate_rad_s": 0.5}, model_kind="multibody", progress=False, hopf=False)
+    a, b = (hysteresis_study(**fall, workers=w) for w in (1, 2))
+    assert [r.fall_time_s for r in b.runs] == [r.fall_time_s for r in a.runs] and a.runs[0].status == "fell"
+
+
 def test_unknown_model_kind_names_the_field():
     with pytest.raises(ValueError, match="model_kind"):
         hysteresis_study(bike=BIKE, accelerations_m_s2=[0.5], model_kind="rigid", progress=False)
