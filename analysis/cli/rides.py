@@ -130,7 +130,8 @@ def _hysteresis_options(args) -> dict:
 def _print_hysteresis(result, plot) -> None:
     vh = "" if result.hopf_speed_m_s is None else f", wobble Hopf at {result.hopf_speed_m_s:.3f} m/s"
     ns = ("" if result.reference is None or result.reference.ns_speed_m_s is None
-          else f", v_NSwo (continuation) {result.reference.ns_speed_m_s:.3f} m/s")
+          else f", v_NSwo ({'rides on its cycle' if result.model_kind == 'multibody' else 'continuation'}) "
+               f"{result.reference.ns_speed_m_s:.3f} m/s")
     print(f"hysteresis of {result.bike} ({result.direction}-sweep {result.start_m_s:g} -> {result.turn_m_s:g} m/s; "
           f"criterion: {result.criterion}{vh}{ns})")
     print(result.table())

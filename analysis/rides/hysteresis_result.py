@@ -221,9 +221,9 @@ class HysteresisComparison:
                 f"m/s from the reduced model's: ")
         if s["agree"]:
             return head + text + f"they agree within {AGREE_M_S:g} m/s."
-        word = {True: "agrees", False: "differs"}
-        text += (f"the onset {word[s['onset_agrees']]} and the disappearance {word[s['disappearance_agrees']]} "
-                 f"within {AGREE_M_S:g} m/s.")
+        word = {True: "agrees", False: "does not"}
+        text += (f"within {AGREE_M_S:g} m/s the onset {word[s['onset_agrees']]}, the disappearance "
+                 f"{word[s['disappearance_agrees']]}.")
         d_ref = s["difference_reference_speed_m_s"]
         if d_ref is not None:
             text += (f" The models' own wobble cycles lose stability (v_NSwo) {d_ref:+.3f} m/s apart; relative to "
