@@ -126,8 +126,9 @@ class RampTask:
         prof = there_and_back(s["start_m_s"], s["turn_m_s"], a, s["hold_s"], t_start_s=s["settle_s"],
                               hold_end_s=s["hold_end_s"])
         options = {"progress": self.progress} if self.model_kind == "multibody" else {}
-        res = simulate_ride(model or self.model(), prof, prof.duration_s, initial=dict(s["initial"] or {}),
-                            kicks=Kicks(**s["kicks"]), **options)
+        model = self.model() if model is None else model
+        res = simulate_ride(model, prof, prof.duration_s, initial=dict(s["initial"] or {}), kicks=Kicks(**s["kicks"]),
+                            **options)
         run = _analyse_sweep_run(res, a, s["start_m_s"], s["turn_m_s"], s["hold_s"], s["settle_s"], s["threshold_g"],
                                  tuple(s["band_hz"]), s["min_duration_s"], self.hopf_speed_m_s, self.slope_per_m_s,
                                  self.reference, s["onset_fraction"])
@@ -153,7 +154,7 @@ def run_ramps(task: RampTask, accelerations_m_s2, workers: int = 1, progress: bo
     accs = [float(a) for a in accelerations_m_s2]
     outs = []
     if workers <= 1 or len(accs) < 2:
-        model = model or task.model()
+        model = task.model() if model is None else model
         for a in tqdm(accs, desc=f"hysteresis ({task.model_kind})", unit="ramp", disable=not progress):
             outs.append(task({"acceleration_m_s2": a}, model))
     else:
