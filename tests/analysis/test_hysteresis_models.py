@@ -2,7 +2,7 @@
 (`analysis.rides.wobble_cycle_rides`), its wobble onset against the reduced model's, and the
 side-by-side result of `--model both`. Measured numbers: docs/cross-check.md, "Hysteresis on both
 models". Default run: ~20 s (two 30 s multibody rides); the continuation, the x0.1 attribution and
-the slow ramps are marked slow (~8 min).
+the slow ramps are marked slow (226 s at load ~2, 618 s at load ~6).
 """
 from __future__ import annotations
 
