@@ -16,6 +16,7 @@ from bikes.atomic_files import write_npz
 from bikes.physical_ranges import RANGES
 
 MODELS = ("reduced", "multibody")
+HYSTERESIS_MODELS = (*MODELS, "both")
 
 
 def _in(field: str, value, quantity: str) -> None:
@@ -131,7 +132,8 @@ def _hysteresis_options(args) -> dict:
 def _print_hysteresis(result, plot) -> None:
     vh = "" if result.hopf_speed_m_s is None else f", wobble Hopf at {result.hopf_speed_m_s:.3f} m/s"
     ns = ("" if result.reference is None or result.reference.ns_speed_m_s is None
-          else f", v_NSwo (continuation) {result.reference.ns_speed_m_s:.3f} m/s")
+          else f", v_NSwo ({'rides on its cycle' if result.model_kind == 'multibody' else 'continuation'}) "
+               f"{result.reference.ns_speed_m_s:.3f} m/s")
     print(f"hysteresis of {result.bike} ({result.direction}-sweep {result.start_m_s:g} -> {result.turn_m_s:g} m/s; "
           f"criterion: {result.criterion}{vh}{ns})")
     print(result.table())
@@ -142,10 +144,27 @@ def _print_hysteresis(result, plot) -> None:
         print(f"plot written to {plot}")
 
 
+def _print_comparison(comparison, plot) -> None:
+    """`--model both`: each model's table, then the two side by side with their limits and verdicts."""
+    for key, result in comparison.models().items():
+        print(f"== {key} ==")
+        _print_hysteresis(result, None)
+        print()
+    own = ("; each model's criterion uses its own wobble cycle" if comparison.reduced.onset_fraction is not None
+           else "")
+    print(f"== side by side (diff = multibody - reduced{own}) ==")
+    print(comparison.table())
+    print(comparison.conclusion())
+    if plot:
+        print(f"plot written to {plot}")
+
+
 def _cmd_hysteresis(args) -> int:
-    from analysis.rides import DEFAULT_SWEEP_BIKE, default_sweep_scenario, hysteresis_study, plot_hysteresis
+    from analysis.rides import (DEFAULT_SWEEP_BIKE, default_sweep_scenario, hysteresis_study, plot_hysteresis,
+                                plot_hysteresis_comparison)
 
     kwargs = _hysteresis_options(args)
+    kwargs["model_kind"], kwargs["workers"] = args.model, int(args.workers)
     overrides = parse_overrides(args.set, k_beta=args.k_beta)
     if args.bike is not None:
         bike_from_args(args)  # --bike, --set and --k-beta checked before the ramps start
@@ -159,10 +178,13 @@ def _cmd_hysteresis(args) -> int:
         result = hysteresis_study(scenario, overrides=overrides or None, **kwargs)
     else:
         result = hysteresis_study(scenario, bike=args.bike, overrides=overrides, **kwargs)
+    both = args.model == "both"
     if args.plot:
-        plot_hysteresis(result, args.plot)
+        (plot_hysteresis_comparison if both else plot_hysteresis)(result, args.plot)
     if args.json:
         print(dumps(result))
+    elif both:
+        _print_comparison(result, args.plot)
     else:
         _print_hysteresis(result, args.plot)
     return 0
@@ -181,6 +203,9 @@ def add_cli(subparsers) -> None:
                                  f"sweep-{DEFAULT_SWEEP_BIKE} scenario; a bike with a shipped sweep scenario uses it)")
     p = add_command(subparsers, "hysteresis", "wobble onset / disappearance speed against the ramp acceleration",
                     parents=[bike])
+    p.add_argument("--model", choices=HYSTERESIS_MODELS, default="reduced",
+                   help="the reduced ODE, the Exudyn multibody (its wobble-cycle reference from its own "
+                        "constant-speed rides, cached), or both side by side")
     p.add_argument("--scenario", help="a sweep scenario (there_and_back speed) to take the setup from "
                                       "(default: the bike's shipped sweep scenario, if it has one)")
     fallback = ",".join(f"{a:g}" for a in DEFAULT_ACCELERATIONS_M_S2)
@@ -199,6 +224,9 @@ def add_cli(subparsers) -> None:
     p.add_argument("--quasi-static", type=float, metavar="SECONDS",
                    help="constant-speed check across the slowest loop from both sides, SECONDS per run, 0: off "
                         "(default: the scenario's [sweep] quasi_static_duration_s)")
+    p.add_argument("--workers", type=number("workers"), default=1, metavar="N",
+                   help="run each model's ramps on N processes of the sweep engine (default 1: one after the "
+                        "other; the multibody's slow ramps take minutes each)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the study as JSON on stdout")
     output_option(p, "--plot", "file", metavar="FILE.png", help="onset and disappearance speeds against acceleration")
