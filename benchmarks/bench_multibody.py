@@ -62,9 +62,11 @@ def main(argv=None) -> int:
         cpus.append(time.process_time() - c0)
         solves.append(res.parameters["wall_time_s"])
     wall, cpu_red, solve, cpu = min(walls), min(cpus_red), min(solves), min(cpus)
-    print(f"{model.name}, {args.normal_load} normal loads: {args.duration:g} s at {args.speed:g} m/s, step {args.step:g} s, "
+    print(f"{model.name}, {args.normal_load} normal loads: {args.duration:g} s at {args.speed:g} m/s, "
+          f"step {args.step:g} s, "
           f"k_beta {args.k_beta:g} N m/rad: {res.status}" + (f" ({res.message})" if res.message else ""))
-    print(f"one core (CPU time) {cpu:.2f} s: real-time factor {args.duration / cpu:.1f}x (slowest of {args.repeat} runs "
+    print(f"one core (CPU time) {cpu:.2f} s: real-time factor {args.duration / cpu:.1f}x "
+          f"(slowest of {args.repeat} runs "
           f"{args.duration / max(cpus):.1f}x); target >= 10x, goal 20x")
     print(f"wall time {wall:.2f} s (solver {solve:.2f} s; slowest of {args.repeat} runs {max(walls):.2f} s): "
           f"real-time factor {args.duration / wall:.1f}x (solver only {args.duration / solve:.1f}x); first 0.1 s run "

@@ -46,7 +46,8 @@ class Records:
     def add(self, t: float, force_r, force_f, loads) -> None:
         k = self.n
         if k == self.t.size:
-            self.t, self.force, self.load = (np.concatenate([a, np.empty_like(a)]) for a in (self.t, self.force, self.load))
+            grown = (np.concatenate([a, np.empty_like(a)]) for a in (self.t, self.force, self.load))
+            self.t, self.force, self.load = grown
         self.t[k] = t
         self.force[k, :3] = force_r
         self.force[k, 3:] = force_f

@@ -144,8 +144,8 @@ def add_joints(mbs, model, h: Handles) -> None:
     geo, b = model.geo, h.bodies
     ref = kin.poses(geo, np.zeros(kin.N_Q))
     for hub, wheel, frame in (("rear_hub", "rear_wheel", "rear_frame"), ("front_hub", "front_wheel", "front_frame")):
-        h.joints[hub] = mbs.CreateRevoluteJoint(itemNumbers=[b[wheel], b[frame]], position=(_C @ ref[wheel][0]).tolist(),
-                                                axis=Y_AXIS, show=False)
+        h.joints[hub] = mbs.CreateRevoluteJoint(itemNumbers=[b[wheel], b[frame]],
+                                                position=(_C @ ref[wheel][0]).tolist(), axis=Y_AXIS, show=False)
     p_beta = (_C @ ref["twist"][0]).tolist()
     carrier = b["rear_frame"]
     if not model.rigid:
@@ -198,8 +198,8 @@ def add_speed_constraint(mbs, model, profile, h: Handles) -> None:
         speed_of = profile.speed_m_s
         kw["offsetUserFunction_t"] = lambda mbs_, t, item, offset: speed_of(t) / rR
     mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_fixed, m_rel], offset=profile.speed_m_s(0.0) / rR,
-                                                velocityLevel=True, visualization=eii.VObjectConnectorCoordinate(show=False),
-                                                **kw))
+                                                velocityLevel=True,
+                                                visualization=eii.VObjectConnectorCoordinate(show=False), **kw))
 
 
 # ---- tyres ----------------------------------------------------------------------------------------

@@ -335,7 +335,8 @@ class MultibodyBicycle:
             raise ValueError(f"normal_load_lag_s must be a finite time >= 0 s, got {normal_load_lag_s!r}")
         return RunSettings(duration_s=duration_s, step_s=float(step_s), output_step_s=float(output_step_s),
                            roll_limit_rad=float(roll_limit_rad),
-                           max_wall_time_s=60.0 + 20.0 * duration_s if max_wall_time_s is None else float(max_wall_time_s),
+                           max_wall_time_s=(60.0 + 20.0 * duration_s if max_wall_time_s is None
+                                            else float(max_wall_time_s)),
                            newton_tolerance=float(newton_tolerance), newton_contractivity=float(newton_contractivity),
                            lift_off_is_fall=bool(lift_off_is_fall), normal_load_lag_s=float(normal_load_lag_s))
 
