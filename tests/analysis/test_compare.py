@@ -17,7 +17,7 @@ import math
 
 import pytest
 
-pytest.importorskip("exudyn")
+import exudyn  # noqa: E402,F401  (a core dependency: missing, it fails the run instead of skipping)
 
 from analysis.compare import (AMPLITUDES, HOLDS, NA, ONSET_THRESHOLD_DEG, PERTURBATION, TOLERANCES,  # noqa: E402
                               Comparison, Row, common_initial, compare_models, run_record,

@@ -11,7 +11,7 @@ import json
 import numpy as np
 import pytest
 
-pytest.importorskip("exudyn")
+import exudyn  # noqa: E402,F401  (a core dependency: missing, it fails the run instead of skipping)
 
 from analysis.rides import HysteresisComparison, HysteresisResult, SweepRun, hysteresis_study  # noqa: E402
 from analysis.rides.wobble_cycle_rides import (WEAVE_KICK_RAD_S, cycle_reference_from_rides,  # noqa: E402

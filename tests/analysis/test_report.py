@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-jsonschema = pytest.importorskip("jsonschema")
+import jsonschema  # noqa: E402  (a test requirement: missing, it fails)
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = ROOT / "analysis" / "data" / "report_results.schema.json"

@@ -97,7 +97,7 @@ def test_multibody_small_amplitude_eigenvalues_follow_the_toy_law(toy_bike):
     """The multibody's identified weave and wobble at 14 m/s against the reduced model's eigenvalues,
     both with the toy law. Measured: rates +0.00 % (weave -0.0811 1/s) and -0.47 % (wobble -2.71 1/s),
     frequencies within 2e-5; the paper's law puts the modes at +0.050 and +0.083 1/s."""
-    pytest.importorskip("exudyn")
+    import exudyn  # noqa: F401  (a core dependency: missing, it fails)
     from analysis.compare import decay_time_s, identify_weave_wobble, reduced_modes
     from bikes.multibody import MultibodyBicycle
 

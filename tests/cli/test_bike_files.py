@@ -71,7 +71,7 @@ NUDGED = {"Browser": ("rear_frame.inertia_yy", "1.3164"), "Yellow": ("front_fram
 
 @pytest.mark.parametrize("name", MEASURED)
 def test_import_matches_bicycleparameters_own_eigenvalues(name):
-    bp = pytest.importorskip("bicycleparameters")
+    import bicycleparameters as bp  # a test requirement: missing, it fails
     import contextlib
     import io
 
@@ -99,7 +99,7 @@ def test_import_matches_bicycleparameters_own_eigenvalues(name):
 
 
 def test_import_writes_a_bike_file_with_one_warning_line(tmp_path, cli):
-    pytest.importorskip("bicycleparameters")
+    import bicycleparameters  # noqa: F401  (a test requirement: missing, it fails)
     out = tmp_path / "browser.toml"
     code, stdout, err = cli(["bike", "import", "Browser", "--out", out])
     assert code == 0, err

@@ -6,9 +6,7 @@ import configparser
 import re
 from pathlib import Path
 
-import pytest
-
-CyRK = pytest.importorskip("CyRK")
+import CyRK  # a core dependency: missing, it fails instead of skipping
 
 SETUP_CFG = Path(__file__).resolve().parents[2] / "setup.cfg"
 

@@ -3,7 +3,7 @@ the command line uses (`analysis.rides.run_scenario`)."""
 import numpy as np
 import pytest
 
-pytest.importorskip("exudyn")
+import exudyn  # noqa: E402,F401  (a core dependency: missing, it fails the run instead of skipping)
 
 from analysis.rides import run_scenario  # noqa: E402
 from bikes.result import COMPLETED  # noqa: E402

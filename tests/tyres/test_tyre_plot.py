@@ -8,7 +8,7 @@ import pytest
 
 from tyres import PAPER_COEFFICIENTS, make_tyre, plot_characteristics
 
-pytest.importorskip("matplotlib")
+import matplotlib  # noqa: E402,F401  (a core dependency)
 
 
 def _labelled_lines(ax, labels):

@@ -55,7 +55,7 @@ def test_sweep_keys_are_stable():
 
 @pytest.fixture(scope="module")
 def dask_cluster():
-    distributed = pytest.importorskip("distributed")
+    import distributed  # a test requirement (dask[distributed]): missing, it fails
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                        dashboard_address=None, silence_logs=logging.ERROR)
     client = distributed.Client(cluster)

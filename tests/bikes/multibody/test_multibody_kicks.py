@@ -3,7 +3,7 @@ kicked state and against the reduced model given the same kicks."""
 import numpy as np
 import pytest
 
-pytest.importorskip("exudyn")
+import exudyn  # noqa: E402,F401  (a core dependency: missing, it fails the run instead of skipping)
 
 from bikes import load_bike  # noqa: E402
 from bikes.kicks import KickSchedule  # noqa: E402

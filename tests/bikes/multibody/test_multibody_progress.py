@@ -1,7 +1,6 @@
 """A multibody run shows a bar of simulated time on stderr when asked, and nothing by default."""
-import pytest
 
-pytest.importorskip("exudyn")
+import exudyn  # noqa: E402,F401  (a core dependency: missing, it fails the run instead of skipping)
 
 from bikes import load_bike  # noqa: E402
 from bikes.multibody import MultibodyBicycle  # noqa: E402

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-pytest.importorskip("exudyn")
+import exudyn  # noqa: E402,F401  (a core dependency: missing, it fails the run instead of skipping)
 
 from bikes import load_bike  # noqa: E402
 from bikes.multibody import MultibodyBicycle  # noqa: E402
