@@ -174,15 +174,20 @@ def cmd_export(args) -> int:
     return 0
 
 
+def _outputs(p, what: str) -> None:
+    """--json (of `what`), --quiet and --plot, the same for every diagram command."""
+    p.add_argument("--json", action="store_true", help=f"print the {what} as JSON on stdout")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    output_option(p, "--plot", "file", metavar="FILE.png", help="figure (+ FILE.json, FILE.npz beside it)")
+
+
 def add_cli(subparsers) -> None:
     """Add the bifurcation / damping / export subcommands to an argparse subparsers object."""
     p = add_command(subparsers, "bifurcation", "one-parameter bifurcation diagram in v (paper Figure 8)",
                     parents=[bike_parent()])
     p.add_argument("--speeds", default="5:25", help="speed range START:STOP in m/s")
     p.add_argument("--ntst", type=number("ntst"), default=80, help="collocation mesh intervals")
-    p.add_argument("--json", action="store_true", help="print the diagram's points as JSON on stdout")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
-    output_option(p, "--plot", "file", metavar="FILE.png", help="figure (+ FILE.json, FILE.npz beside it)")
+    _outputs(p, "diagram's points")
     p.set_defaults(func=cmd_bifurcation)
 
     p = add_command(subparsers, "bifurcation2", "two-parameter diagram in (v, k_beta) (paper Figure 10)",
@@ -190,18 +195,14 @@ def add_cli(subparsers) -> None:
     p.add_argument("--speeds", default="5:25", help="speed range START:STOP in m/s")
     p.add_argument("--slices", type=number("slices"), default=11, help="k_beta slices used to classify the regions")
     p.add_argument("--no-regions", action="store_true", help="curves only (no slices, no shading)")
-    p.add_argument("--json", action="store_true", help="print the curves as JSON on stdout")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
-    output_option(p, "--plot", "file", metavar="FILE.png", help="figure (+ FILE.json, FILE.npz beside it)")
+    _outputs(p, "curves")
     p.set_defaults(func=cmd_bifurcation2)
 
     p = add_command(subparsers, "damping", "minimum steering damping against wobble (paper Figure 14)",
                     parents=[bike_parent(k_beta="range")])
     p.add_argument("--speeds", default="5:25", help="speed window START:STOP in m/s")
     p.add_argument("--n", type=number("k_beta_values"), default=11, help="number of k_beta values")
-    p.add_argument("--json", action="store_true", help="print the minimum damping as JSON on stdout")
-    p.add_argument("--quiet", action="store_true", help="no progress bars")
-    output_option(p, "--plot", "file", metavar="FILE.png", help="figure (+ FILE.json, FILE.npz beside it)")
+    _outputs(p, "minimum damping")
     p.set_defaults(func=cmd_damping)
 
     p = add_command(subparsers, "export", "export the reduced model (json | auto07p)", parents=[bike_parent()])
