@@ -113,6 +113,31 @@ def _step_end(drv, prob, A: CurveState, st: CurveState, bounds, amp_min, theta_m
     return None
 
 
+def retrace_cut(states, specials, rtol: float = 1e-5, steps_past: int = 3):
+    """``(states, specials, CPC point)`` cut at the last CPC point if the curve, a few steps past it,
+    has come back onto its own track before it; else None.
+
+    The bicycle is left-right symmetric: the two mirror-image cycles born at a branch point of
+    cycles fold at the same parameters, so a fold curve of such cycles turns at a cusp (CPC)
+    into the fold of the mirror cycle and retraces its track in (v, k_beta). The rest adds nothing,
+    and the curve ends at the cusp. `rtol`: distance to the track relative to the parameters'
+    magnitude (a generic cusp's two branches part as s^(3/2), far above it a few steps on)."""
+    cpcs = [z for z in specials if z.type == "CPC"]
+    if not cpcs:
+        return None
+    k = cpcs[-1].branch_index
+    if k < 1 or len(states) - 1 < k + steps_past:
+        return None
+    track = np.array([z.p2d for z in states[:k + 1]], float)
+    scale = np.maximum(np.abs(track).max(axis=0), 1e-300)
+    a, b, q = track[:-1] / scale, track[1:] / scale, np.asarray(states[-1].p2d, float) / scale
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
+    if np.min(np.linalg.norm(a + t[:, None] * ab - q, axis=1)) >= rtol:
+        return None
+    return states[:k + 1], [z for z in specials if z.branch_index <= k], cpcs[-1]
+
+
 def _one_direction(prob, first: CurveState, bounds, s, adapt_mesh, theta_min, amp_min, bar):
     """Accepted states, special points and the end (stop reason, end point) of one direction."""
     drv = PseudoArclength(prob, s)
@@ -133,6 +158,11 @@ def _one_direction(prob, first: CurveState, bounds, s, adapt_mesh, theta_min, am
                 break
             states[-1].arc.lin = None          # only the newest point's linearisation is reused
             states.append(st)
+            cut = retrace_cut(states, specials) if first.kind == "LPC" else None
+            if cut is not None:
+                states, specials, end = cut
+                stop = STOP_CODIM2
+                break
             bar.update(1)
             h = drv.last_step
             if len(states) >= s.max_steps:

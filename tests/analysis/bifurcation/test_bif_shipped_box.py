@@ -46,8 +46,16 @@ def test_every_curve_spans_the_box_or_ends_at_a_labelled_codim2_point(diagram):
             v, k = e.parameters[0], e.parameters[1]
             on_edge = min(abs(v - SPEEDS[0]), abs(v - SPEEDS[1])) < 1e-6 or \
                 min(abs(k - BOX_K[0]), abs(k - BOX_K[1])) < 1e-3
-            assert (e.type == "EP" and on_edge) or e.type in ("HH", "GH", "BT", "ZH", "R1", "R2"), \
+            assert (e.type == "EP" and on_edge) or e.type in ("HH", "GH", "BT", "ZH", "R1", "R2", "CPC"), \
                 (c["name"], e.type, v, k)
+
+
+def test_no_curve_retraces_itself(diagram):
+    """A curve whose two ends are one point went there and back (before the cut at the cusp, the
+    fold of the mirror-image cycles LPC_webp ended twice at (13.7905, 3500))."""
+    for c in diagram.hopf_curves + diagram.cycle_curves:
+        a, b = (np.asarray(e.parameters[:2], float) for e in c["curve"].ends)
+        assert not (abs(a[0] - b[0]) < 1e-4 and abs(a[1] - b[1]) < 1e-2), (c["name"], a, b)
 
 
 def test_hopf_curves_cross_the_box_and_meet_at_hh(diagram):
