@@ -252,16 +252,6 @@ def _ramp_speeds(setup: HysteresisSetup, hopf: bool):
 MODEL_KINDS = ("reduced", "multibody")
 
 
-def _model(model_kind: str, reduced, bike):
-    if model_kind == "reduced":
-        return reduced
-    if model_kind == "multibody":
-        from bikes.multibody import MultibodyBicycle
-
-        return MultibodyBicycle(bike, contact="tyre")
-    raise ValueError(f"model_kind: got {model_kind!r}; must be one of {', '.join(MODEL_KINDS)}")
-
-
 def _model_reference(model_kind: str, setup: HysteresisSetup, reduced_reference, progress: bool, cache: bool):
     """The wobble-cycle reference of the model itself: the reduced model's continuation, or the
     multibody's constant-speed rides on its own cycle across the ramp's speeds (cached)."""
@@ -354,13 +344,13 @@ def _study_on(model_kind: str, s: HysteresisSetup, reduced, hopf_info, reference
     """The ramps (and the quasi-static check) of the resolved study `s` on one model."""
     vh = hopf_info[0] if hopf_info else None
     slope = hopf_info[3] if hopf_info else None
-    model = _model(model_kind, reduced, s.bike)
     settings = {"start_m_s": s.start_m_s, "turn_m_s": s.turn_m_s, "hold_s": s.hold_s, "settle_s": s.settle_s,
                 "hold_end_s": s.hold_end_s, "threshold_g": s.threshold_g, "onset_fraction": s.onset_fraction,
                 "band_hz": list(s.band_hz), "min_duration_s": min_duration_s, "initial": s.initial,
                 "kicks": dataclasses.asdict(s.kicks)}
     # the multibody's rides take minutes: a bar of simulated time under the one over the ramps
     task = RampTask(model_kind, s.bike, settings, vh, slope, reference, progress=progress)
+    model = reduced if model_kind == "reduced" else task.model()
     runs, states = run_ramps(task, s.accelerations_m_s2, workers, progress, model)
     quasi = _quasi_static_runs(s, model, runs, states, reference, quasi_static_speeds_m_s)
     ref_speed = reference.ns_speed_m_s if reference is not None and reference.ns_speed_m_s is not None else vh
