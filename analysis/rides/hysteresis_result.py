@@ -7,6 +7,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from analysis.rides.wobble_cycle import WobbleCycleReference
+from bikes.status import COMPLETED
+
+
+def status_text(status: str, fall_time_s: float | None) -> str:
+    """A ramp's status for a table, with the time of a fall ("fell@312.4s")."""
+    return status if fall_time_s is None else f"fell@{fall_time_s:.1f}s"
 
 
 @dataclass
@@ -39,7 +45,7 @@ class SweepRun:
     @property
     def status_text(self) -> str:
         """The status, with the time of a fall ("fell@312.4s")."""
-        return self.status if self.fall_time_s is None else f"fell@{self.fall_time_s:.1f}s"
+        return status_text(self.status, self.fall_time_s)
 
     @property
     def closed(self) -> bool:
@@ -244,8 +250,8 @@ class HysteresisComparison:
                 return "-"
             phase = run[key.replace("_m_s", "_phase")] if key != "width_m_s" else None
             val = f(run[key])
-            if run["status"] != "completed" and key == "disappearance_m_s":
-                return run["status"] if run["fall_time_s"] is None else f"fell@{run['fall_time_s']:.1f}s"
+            if run["status"] != COMPLETED and key == "disappearance_m_s":
+                return status_text(run["status"], run["fall_time_s"])
             return val if phase in (None, "approach", "return") else f"{val}({phase})"
 
         head = (f"{'a [m/s^2]':>10} | {'onset red':>10} {'onset mb':>10} {'diff':>7} | {'gone red':>10} "
