@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bikes.linear import steer_axis_x_m
 from bikes.parameters import Bike
 from scenarios.sensors import derivative
 
@@ -54,11 +55,6 @@ class Point:
 
     def describe(self) -> str:
         return f"{self.name} ({self.body}, x = {self.x_m:.3f} m, height {-self.z_m:.3f} m)"
-
-
-def steer_axis_x_m(bike: Bike, height_m: float) -> float:
-    g = bike.geometry
-    return g.wheelbase_m + g.trail_m - height_m * math.tan(g.steer_axis_tilt_rad)
 
 
 def candidate_points(bike: Bike) -> list[Point]:

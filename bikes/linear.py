@@ -19,6 +19,12 @@ CHANNELS = {"imu": ("lateral_acceleration_g", "rear-frame IMU"),
             "head_tube": ("head_tube_lateral_acceleration_g", "head tube")}
 
 
+def steer_axis_x_m(bike: Bike, height_m: float) -> float:
+    """Forward position (m, from the rear contact) of the steer axis at `height_m` above the road."""
+    g = bike.geometry
+    return g.wheelbase_m + g.trail_m - height_m * math.tan(g.steer_axis_tilt_rad)
+
+
 @dataclass(frozen=True)
 class Sensor:
     """An accelerometer fixed to the rear frame (the IMU) or to the twist body (the head tube, which
@@ -43,10 +49,8 @@ class Sensor:
 
     @classmethod
     def default_for(cls, bike: Bike) -> "Sensor":
-        g = bike.geometry
         height = bike.frame_twist.axis_height_m + 0.10
-        x_axis = g.wheelbase_m + g.trail_m - height * math.tan(g.steer_axis_tilt_rad)
-        return cls(x_m=x_axis - 0.05, z_m=-height)
+        return cls(x_m=steer_axis_x_m(bike, height) - 0.05, z_m=-height)
 
     @classmethod
     def head_tube_default_for(cls, bike: Bike) -> "Sensor":
@@ -73,10 +77,8 @@ def beta_arm_m(bike: Bike, sensor: Sensor) -> float:
     above the road) crossed with the point's offset from it. 0 on the rear frame."""
     if sensor.body == "rear frame":
         return 0.0
-    g = bike.geometry
-    lam, h = g.steer_axis_tilt_rad, bike.frame_twist.axis_height_m
-    x_b = g.wheelbase_m + g.trail_m - h * math.tan(lam)
-    return -math.sin(lam) * (sensor.x_m - x_b) - math.cos(lam) * (sensor.z_m + h)
+    lam, h = bike.geometry.steer_axis_tilt_rad, bike.frame_twist.axis_height_m
+    return -math.sin(lam) * (sensor.x_m - steer_axis_x_m(bike, h)) - math.cos(lam) * (sensor.z_m + h)
 
 
 def lateral_velocity_row(bike: Bike, sensor: Sensor) -> np.ndarray:
@@ -192,5 +194,5 @@ def whipple_reduction(mech: LinearMechanics) -> WhippleMatrices:
 
 
 __all__ = ["CHANNELS", "COORDINATES", "LinearMechanics", "SENSOR_BODIES", "Sensor", "WhippleMatrices", "beta_arm_m",
-           "channel_descriptions", "head_tube_sensor", "lateral_velocity_row", "parameter_vector", "tilt_per_beta",
-           "whipple_reduction"]
+           "channel_descriptions", "head_tube_sensor", "lateral_velocity_row", "parameter_vector", "steer_axis_x_m",
+           "tilt_per_beta", "whipple_reduction"]
