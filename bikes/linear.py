@@ -62,6 +62,16 @@ class Sensor:
         return {"body": self.body, "x_m": self.x_m, "z_m": self.z_m, "height_m": -self.z_m}
 
 
+def imu_sensor(bike: Bike, sensor: Sensor | None) -> Sensor:
+    """The IMU: `sensor` (on the rear frame), or the default point."""
+    if sensor is None:
+        return Sensor.default_for(bike)
+    if sensor.body != "rear frame":
+        raise ValueError(f"the IMU sensor must be on the rear frame, got {sensor.body!r} (a twist-body "
+                         "point is the head-tube channel: head_tube=)")
+    return sensor
+
+
 def head_tube_sensor(bike: Bike, head_tube: Sensor | None) -> Sensor:
     """The head-tube sensor: `head_tube` (on the twist body), or the default point."""
     if head_tube is None:
@@ -139,10 +149,7 @@ class LinearMechanics:
 
     @classmethod
     def of(cls, bike: Bike, sensor: Sensor | None = None) -> "LinearMechanics":
-        sensor = sensor or Sensor.default_for(bike)
-        if sensor.body != "rear frame":  # the derivation's sensor point is on the rear frame
-            raise ValueError(f"the IMU sensor must be on the rear frame, got {sensor.body!r} (a twist-body "
-                             "point is the head-tube channel: head_tube=)")
+        sensor = imu_sensor(bike, sensor)  # the derivation's sensor point is on the rear frame
         terms = linear_terms(parameter_vector(bike, sensor))
         return cls(**terms, gravity_m_s2=bike.geometry.gravity_m_s2,
                    normal_loads_N=bike.static_normal_loads_N(), sensor=sensor)
@@ -194,5 +201,5 @@ def whipple_reduction(mech: LinearMechanics) -> WhippleMatrices:
 
 
 __all__ = ["CHANNELS", "COORDINATES", "LinearMechanics", "SENSOR_BODIES", "Sensor", "WhippleMatrices", "beta_arm_m",
-           "channel_descriptions", "head_tube_sensor", "lateral_velocity_row", "parameter_vector", "steer_axis_x_m",
-           "tilt_per_beta", "whipple_reduction"]
+           "channel_descriptions", "head_tube_sensor", "imu_sensor", "lateral_velocity_row", "parameter_vector",
+           "steer_axis_x_m", "tilt_per_beta", "whipple_reduction"]

@@ -61,7 +61,7 @@ import numpy as np
 
 from bikes._progress import simulated_time_bar
 from bikes.kicks import KickSchedule
-from bikes.linear import Sensor, channel_descriptions, head_tube_sensor
+from bikes.linear import Sensor, channel_descriptions, head_tube_sensor, imu_sensor
 from bikes.multibody import build as mb_build
 from bikes.multibody import kinematics as kin
 from bikes.multibody import outputs as mo
@@ -151,9 +151,7 @@ class MultibodyBicycle:
         self.bike = bike
         self.contact = contact
         self.normal_load = normal_load
-        self.sensor = sensor or Sensor.default_for(bike)
-        if self.sensor.body != "rear frame":
-            raise ValueError(f"the IMU sensor must be on the rear frame, got {self.sensor.body!r}")
+        self.sensor = imu_sensor(bike, sensor)
         self.head_tube = head_tube_sensor(bike, head_tube)
         self.geo = kin.Geometry.of(bike)
         self.tyre = tyre if tyre is not None else bike.tyres.make(camber_torque=camber_torque)
