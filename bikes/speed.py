@@ -8,6 +8,8 @@ import math
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
+from bikes.physical_ranges import MAX_ACCELERATION_M_S2, MAX_SPEED_M_S
+
 
 @runtime_checkable
 class SpeedProfile(Protocol):
@@ -51,8 +53,6 @@ class LinearRamp:
     t_start_s: float = 0.0
 
     def __post_init__(self):
-        from bikes.physical_ranges import MAX_ACCELERATION_M_S2, MAX_SPEED_M_S
-
         for name in ("start_m_s", "end_m_s"):
             value = float(getattr(self, name))
             if not (math.isfinite(value) and 0 < value <= MAX_SPEED_M_S):
